@@ -117,6 +117,8 @@ pub struct Prepared {
     pub load_seconds: f64,
     /// Degenerate triangles the loader dropped (0 for the embedded bunny).
     pub dropped_triangles: usize,
+    /// Kept triangles repeating an earlier one's vertices, either winding (0 for the bunny).
+    pub duplicate_triangles: usize,
 }
 
 /// Loads the mesh of `common` and prepares it for its transfer kind (see [`Prepared`]).
@@ -126,11 +128,13 @@ pub struct Prepared {
 /// be read or is not a valid mesh.
 pub fn prepare_mesh(common: &Common) -> Result<Prepared, CliError> {
     let t0 = std::time::Instant::now();
-    let (mesh, dropped_triangles) = match &common.mesh {
-        MeshSource::Bunny => (Mesh::bunny(), 0),
+    let (mesh, dropped_triangles, duplicate_triangles) = match &common.mesh {
+        MeshSource::Bunny => (Mesh::bunny(), 0, 0),
         MeshSource::File(p) => {
             let loaded = load(p, &LoadOptions::default()).map_err(CliError::failure)?;
-            (loaded.mesh, loaded.report.build.dropped_triangles())
+            let b = &loaded.report.build;
+            let duplicates = b.duplicate_triangles + b.back_to_back_triangles;
+            (loaded.mesh, b.dropped_triangles(), duplicates)
         }
     };
     let (mesh, shading_albedo) = if common.transfer == TransferKind::Interreflected {
@@ -152,6 +156,7 @@ pub fn prepare_mesh(common: &Common) -> Result<Prepared, CliError> {
         shading_albedo,
         load_seconds: t0.elapsed().as_secs_f64(),
         dropped_triangles,
+        duplicate_triangles,
     })
 }
 
@@ -170,11 +175,20 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError
 }
 
 /// Prints what was loaded: `mesh: <source>: V vertices, T triangles`, and how many
-/// degenerate triangles the loader dropped, if any.
+/// degenerate triangles the loader dropped and how many repeated ones it kept, if any.
 pub fn print_mesh(common: &Common, prepared: &Prepared) {
-    let dropped = match prepared.dropped_triangles {
-        0 => String::new(),
-        n => format!(" ({n} degenerate triangles dropped)"),
+    let notes: Vec<String> = [
+        (prepared.dropped_triangles, "degenerate triangles dropped"),
+        (prepared.duplicate_triangles, "repeated triangles kept"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+    .collect();
+    let dropped = if notes.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", notes.join(", "))
     };
     say!(
         "mesh: {}: {} vertices, {} triangles{dropped}",

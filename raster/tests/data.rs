@@ -18,6 +18,13 @@ const DRAGONS: [(u32, usize, usize); 4] = [
     (1, 437_645, 871_414),
 ];
 
+/// (resolution, duplicate triangles, back-to-back triangles): the decimated dragons repeat
+/// some faces, mostly as back-to-back pairs (zero-thickness fins left by the decimation);
+/// the full-resolution scan has none. Counted by `Mesh::from_data`, checked against a brute
+/// force in tests/mesh.rs.
+const DRAGON_DUPLICATES: [(u32, usize, usize); 4] =
+    [(4, 122, 380), (3, 202, 1_052), (2, 86, 1_403), (1, 0, 0)];
+
 #[test]
 #[ignore = "needs ../shared/data"]
 fn shared_bunny_is_the_embedded_bunny() {
@@ -44,6 +51,15 @@ fn dragons_load_with_the_listed_counts() {
             "res{res}: all faces are triangles"
         );
         assert_eq!((r.polygons_fanned, r.short_faces), (0, 0));
+        let dups = DRAGON_DUPLICATES
+            .iter()
+            .find(|d| d.0 == res)
+            .map(|d| (d.1, d.2));
+        assert_eq!(
+            Some((r.build.duplicate_triangles, r.build.back_to_back_triangles)),
+            dups,
+            "res{res}"
+        );
         assert_eq!(l.mesh.vertex_count(), vertices);
         assert_eq!(l.mesh.triangle_count(), faces - r.build.dropped_triangles());
         // Slivers are rare: well under 0.1 % of the faces.

@@ -238,6 +238,80 @@ fn degenerate_triangles_are_dropped_and_counted() {
     assert_eq!(report.zero_area, 1, "{report:?}");
 }
 
+/// The obviously-right count: for each triangle, look at every earlier one.
+fn duplicates_by_brute_force(tris: &[[u32; 3]]) -> (usize, usize) {
+    let rotations = |t: [u32; 3]| [t, [t[1], t[2], t[0]], [t[2], t[0], t[1]]];
+    let (mut same, mut opposite) = (0, 0);
+    for (i, &t) in tris.iter().enumerate() {
+        let flipped = [t[0], t[2], t[1]];
+        let earlier = &tris[..i];
+        if earlier.iter().any(|e| rotations(t).contains(e)) {
+            same += 1;
+        } else if earlier.iter().any(|e| rotations(flipped).contains(e)) {
+            opposite += 1;
+        }
+    }
+    (same, opposite)
+}
+
+#[test]
+fn duplicate_and_back_to_back_triangles_are_kept_and_counted() {
+    let data = MeshData {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z],
+        triangles: vec![
+            [0, 1, 2],
+            [1, 2, 0], // the same, rotated: a duplicate
+            [0, 2, 1], // back to back with the first
+            [2, 1, 0], // back to back again: a duplicate of the previous one
+            [0, 1, 3], // new
+            [3, 1, 0], // back to back with it
+        ],
+        ..MeshData::default()
+    };
+    let tris = data.triangles.clone();
+    let (mesh, report) = Mesh::from_data(data, &BuildOptions::DEFAULT).unwrap();
+    assert_eq!(mesh.triangles(), &tris[..], "kept, in order");
+    assert_eq!(
+        (report.duplicate_triangles, report.back_to_back_triangles),
+        (2, 2),
+        "{report:?}"
+    );
+    assert_eq!(duplicates_by_brute_force(&tris), (2, 2));
+    assert_eq!(report.dropped_triangles(), 0);
+
+    // Random index triples over a few vertices (many repeats) against the brute force.
+    let mut seed = 0x9e37_79b9_u32;
+    let mut next = |n: u32| {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed % n
+    };
+    let positions: Vec<Vec3> = (0..6)
+        .map(|i| {
+            let a = i as f32 * 1.1;
+            Vec3::new(a.cos(), a.sin(), (i % 3) as f32 * 0.7)
+        })
+        .collect();
+    for round in 0..20 {
+        let tris: Vec<[u32; 3]> = (0..200)
+            .map(|_| [next(6), next(6), next(6)])
+            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+            .collect();
+        let data = MeshData {
+            positions: positions.clone(),
+            triangles: tris,
+            ..MeshData::default()
+        };
+        let (mesh, report) = Mesh::from_data(data, &BuildOptions::DEFAULT).unwrap();
+        assert_eq!(
+            (report.duplicate_triangles, report.back_to_back_triangles),
+            duplicates_by_brute_force(mesh.triangles()),
+            "round {round}"
+        );
+    }
+}
+
 #[test]
 fn all_degenerate_is_an_error_with_counts() {
     let data = MeshData {

@@ -16,6 +16,11 @@
 //!    most `degenerate_height × diagonal`. Dropped triangles are removed; the vertices stay
 //!    (a vertex that no triangle uses any more is counted as *isolated* and is harmless).
 //!    If nothing is left the build fails with [`MeshError::AllDegenerate`].
+//!    **Duplicate triangles** — the same three vertices as an earlier kept triangle, wound
+//!    the same way or the opposite way (a back-to-back pair, as scanned meshes such as the
+//!    decimated dragons contain) — are kept and counted: they are harmless to ray casting
+//!    (the same hits), to the rasterizer (the depth test or culling picks one) and to the
+//!    normals (opposite faces cancel, which the normal fallback handles).
 //! 4. **Normals**: given normals are normalised (those already unit to `f32` precision are
 //!    kept bit for bit; a zero-length one is replaced by the computed normal and counted);
 //!    with none given, or with [`BuildOptions::recompute_normals`], or after welding,
@@ -139,6 +144,12 @@ pub struct BuildReport {
     pub normal_fallbacks: usize,
     /// Vertices that no kept triangle uses (they stay in the mesh; nothing renders them).
     pub isolated_vertices: usize,
+    /// Kept triangles with the same three vertex indices, in the same cyclic order, as an
+    /// earlier kept triangle (after welding). Kept, only counted.
+    pub duplicate_triangles: usize,
+    /// Kept triangles with the same three vertex indices as an earlier kept triangle but the
+    /// opposite winding (back to back with it). Kept, only counted.
+    pub back_to_back_triangles: usize,
 }
 
 impl BuildReport {
@@ -299,6 +310,7 @@ impl Mesh {
             }
         }
         let isolated_vertices = used.iter().filter(|&&u| !u).count();
+        let (duplicate_triangles, back_to_back_triangles) = count_duplicates(&triangles);
 
         let mut normals_repaired = 0;
         let mut normal_fallbacks = 0;
@@ -336,6 +348,8 @@ impl Mesh {
             normals_repaired,
             normal_fallbacks,
             isolated_vertices,
+            duplicate_triangles,
+            back_to_back_triangles,
         };
         let mesh = Self {
             positions,
@@ -620,4 +634,46 @@ fn average_albedo(albedo: &[[f32; 3]], remap: &[u32], groups: usize) -> Vec<[f32
             s.map(|v| ((v / c) as f32).clamp(0.0, 1.0))
         })
         .collect()
+}
+
+/// Counts, among `triangles`, those repeating an earlier triangle's vertex set: with the same
+/// winding (`.0`) and the opposite one (`.1`). A triangle repeating several earlier ones
+/// counts once, as a duplicate if any earlier one has its winding. `O(n log n)`, one `n`-entry
+/// allocation of 16 bytes each.
+fn count_duplicates(triangles: &[[u32; 3]]) -> (usize, usize) {
+    // Key: the corners rotated so the smallest comes first (the same for every rotation of
+    // one winding), then the winding as a bit: 0 if the rest ascend, 1 if they descend.
+    let mut keys: Vec<([u32; 3], u32, u32)> = triangles
+        .iter()
+        .zip(0u32..)
+        .map(|(t, i)| {
+            let r = match (t[0] <= t[1], t[0] <= t[2], t[1] <= t[2]) {
+                (true, true, _) => *t,
+                (false, _, true) => [t[1], t[2], t[0]],
+                _ => [t[2], t[0], t[1]],
+            };
+            let winding = u32::from(r[1] > r[2]);
+            let set = if winding == 0 { r } else { [r[0], r[2], r[1]] };
+            (set, i, winding)
+        })
+        .collect();
+    keys.sort_unstable();
+    let (mut same, mut opposite) = (0, 0);
+    for group in keys.chunk_by(|a, b| a.0 == b.0) {
+        // In index order: each triangle after the first of its set is a repeat.
+        let mut seen = [false; 2];
+        if let Some(first) = group.first() {
+            seen[first.2 as usize] = true;
+        }
+        for k in group.iter().skip(1) {
+            let w = k.2 as usize & 1;
+            if seen[w] {
+                same += 1;
+            } else {
+                opposite += 1;
+            }
+            seen[w] = true;
+        }
+    }
+    (same, opposite)
 }
