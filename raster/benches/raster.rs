@@ -3,10 +3,10 @@
 //! - group `raster`: the embedded bunny framed at 512² and 1920×1080, normals as three
 //!   perspective-correct attributes, depth test on, into the `f32` framebuffer —
 //!   rasterization only.
-//! - group `frame`: a relight frame at 1920×1080 through [`Renderer`]: per-vertex exit radiance
-//!   from a cached order-3 transfer (`relight`), the visibility buffer (`rasterize`), shading,
-//!   ACES tone map and exact sRGB encoding into the pixmap with a colour background
-//!   (`resolve`). The camera is `Camera::frame_mesh(&mesh, 40.0, 1920.0 / 1080.0)`, identity
+//! - group `frame`: a relight frame at 1920×1080 through [`Renderer::render`]: per-vertex exit
+//!   radiance from a cached order-3 transfer (`relight`), then the fused tiled rasterization
+//!   (vertex stage, binning, per-tile visibility buffer), shading, ACES tone map and exact
+//!   sRGB encoding into the pixmap with a colour background. The camera is `Camera::frame_mesh(&mesh, 40.0, 1920.0 / 1080.0)`, identity
 //!   model, back-face culling, no supersampling. The bunny uses a shadowed (DS) transfer of
 //!   256 samples, precomputed once before timing. The dragons (`dragon_vrip_res2`, `res1`
 //!   from `$SHLIGHT_DATA_DIR`, default `../../shared/data`; skipped with a message when
@@ -173,11 +173,7 @@ fn frame(c: &mut Criterion) {
                 cpu_time_per_frame(id, &mut r, &scene);
             }
             g.bench_function(format!("{id}_1080p_t{threads}"), |b| {
-                b.iter(|| {
-                    r.relight(black_box(&scene)).ok();
-                    r.rasterize(&scene).ok();
-                    r.resolve(&scene).map(|p| p.width()).ok()
-                })
+                b.iter(|| r.render(black_box(&scene)).map(|p| p.width()).ok())
             });
         }
     }
@@ -196,16 +192,12 @@ fn thread_cpu_ns() -> Option<u64> {
 /// the counter at scheduler ticks, so it is read around all 30 frames, not per frame.)
 fn cpu_time_per_frame(id: &str, r: &mut Renderer, scene: &Scene<'_>) {
     const FRAMES: u32 = 30;
-    r.relight(scene).ok();
-    r.rasterize(scene).ok();
-    r.resolve(scene).ok();
+    r.render(scene).ok();
     let Some(a) = thread_cpu_ns() else {
         return;
     };
     for _ in 0..FRAMES {
-        r.relight(scene).ok();
-        r.rasterize(scene).ok();
-        black_box(r.resolve(scene).map(|p| p.width()).ok());
+        black_box(r.render(scene).map(|p| p.width()).ok());
     }
     if let Some(b) = thread_cpu_ns() {
         let ms = b.saturating_sub(a) as f64 / 1e6 / f64::from(FRAMES);

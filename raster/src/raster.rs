@@ -381,7 +381,9 @@ pub fn draw<S: FragmentSink + ?Sized>(
     };
     let mut band = Band {
         rect: clamp_rect(viewport, options.scissor),
+        x0: 0,
         y0: 0,
+        stride: viewport.width as usize,
         depth: depth.map(|d| d.data.as_mut_slice()),
     };
     let mut emit = AttrEmit {
@@ -559,7 +561,9 @@ pub(crate) fn draw_visibility_band(
 ) -> RasterStats {
     let mut band = Band {
         rect,
+        x0: 0,
         y0,
+        stride: pipe.vp.width as usize,
         depth: Some(depth),
     };
     let mut emit = VisEmit { tri, bary };
@@ -578,5 +582,30 @@ impl Emit for VisEmit<'_> {
             *t = tri;
             *w = [b[1], b[2]];
         }
+    }
+}
+
+/// Draw the triangles of each list of `lists` in turn (ascending triangle indices, as binned)
+/// into the pixels `rect` of tile buffers whose index of pixel `(x, y)` is
+/// `(y − rect.y0)·(rect.x1 − rect.x0) + (x − rect.x0)`: there, the same depth, triangle and
+/// barycentrics as [`draw_visibility_band`] of every triangle gives.
+pub(crate) fn draw_visibility_tile(
+    pipe: &Pipe<'_>,
+    lists: &[&[u32]],
+    rect: Rect,
+    depth: &mut [f32],
+    tri: &mut [u32],
+    bary: &mut [[f32; 2]],
+) {
+    let mut band = Band {
+        rect,
+        x0: rect.x0,
+        y0: rect.y0,
+        stride: rect.x1.saturating_sub(rect.x0) as usize,
+        depth: Some(depth),
+    };
+    let mut emit = VisEmit { tri, bary };
+    for ids in lists {
+        pipe.draw_ids(ids, &mut band, &mut emit);
     }
 }

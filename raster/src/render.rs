@@ -54,12 +54,17 @@
 //! pixel mixes the tone-mapped object with the decoded gradient by coverage; or the
 //! environment, the light's SH reconstruction along each sample's world view ray.
 //!
+//! [`Renderer::render`] runs phases 2 and 3 fused, tile by tile (see there): the same pixmap
+//! and counts, without the full-size visibility buffer.
+//!
 //! ## Threads
 //! With the `parallel` feature, `threads` row bands are rasterized and resolved in parallel
 //! (`0`: one band per thread of rayon's current pool; `n > 1`: a pool of `n` threads owned by
-//! the renderer). Rasterization and shading depend only on the triangle and the sample, never
-//! on the band, so the pixmap is **bit-identical** for every thread count. Without `parallel`
-//! `threads` is ignored (one band).
+//! the renderer); [`Renderer::render`] bins chunks of triangles and draws strips of tiles in
+//! parallel. Rasterization and shading depend only on the triangle and the sample, never
+//! on the band or tile, and every tile receives its triangles in index order, so the pixmap
+//! is **bit-identical** for every thread count. Without `parallel` `threads` is ignored (one
+//! band).
 //!
 //! ## Bad input
 //! Every problem is a [`RenderError`] naming it, never a panic: zero or too large size
@@ -95,6 +100,7 @@ mod output;
 mod renderer;
 mod resolve;
 mod shade;
+mod tiled;
 
 pub use output::{SrgbEncoder, srgb_decode_f64, srgb_encode_f64, srgb_u8_reference};
 
@@ -415,6 +421,13 @@ pub struct Renderer {
     stats: RasterStats,
     relit: Option<PhaseKey>,
     rasterized: Option<PhaseKey>,
+    /// The last rasterization was [`Renderer::render`]'s binning (the visibility buffer was
+    /// not drawn): resolve tile by tile.
+    binned: bool,
+    /// The tiles of the binning.
+    grid: Option<crate::raster::pipeline::TileGrid>,
+    /// Per chunk of triangles and tile, the triangles that may cover the tile.
+    bins: Vec<Vec<u32>>,
     /// Samples the last rasterization may have covered (the rest of the depth is 1).
     dirty: Rect,
     /// `(mesh address, transfer address)` whose hashes were checked equal.

@@ -333,11 +333,21 @@ fn a_reused_renderer_leaves_nothing_of_the_previous_frame() {
         .to_vec();
     assert!(first != second, "the frames should differ");
     assert!(second == fresh, "a reused renderer shows leftovers");
-    let mut lin = Vec::new();
-    r.resolve_linear(&scene(&sphere), &mut lin).unwrap();
+    // The same with the separate phases, whose visibility buffer is kept (`render` draws
+    // tile by tile and leaves it alone).
+    let phases = |r: &mut Renderer, mesh| {
+        r.relight(&scene(mesh)).unwrap();
+        r.rasterize(&scene(mesh)).unwrap();
+        r.resolve(&scene(mesh)).unwrap().data().to_vec()
+    };
+    assert!(phases(&mut r, &bunny) == first, "phases differ from render");
+    assert!(
+        phases(&mut r, &sphere) == fresh,
+        "a reused renderer shows leftovers"
+    );
     let covered = r.visibility().depth().iter().filter(|&&d| d < 1.0).count();
     let mut f = Renderer::new(o).unwrap();
-    f.render(&scene(&sphere)).unwrap();
+    phases(&mut f, &sphere);
     assert_eq!(
         covered,
         f.visibility().depth().iter().filter(|&&d| d < 1.0).count()

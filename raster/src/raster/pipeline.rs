@@ -126,11 +126,14 @@ pub(crate) trait Emit {
     fn emit(&mut self, i: usize, x: u32, y: u32, tri: u32, z: f32, b: [f32; 3]);
 }
 
-/// The rows a draw writes: `rect` (already clamped to the viewport), with buffers whose index
-/// of pixel `(x, y)` is `(y − y0)·width + x`.
+/// The pixels a draw writes: `rect` (already clamped to the viewport), with buffers whose
+/// index of pixel `(x, y)` is `(y − y0)·stride + (x − x0)` (a row band of the viewport:
+/// `x0 = 0`, `stride = width`; a tile: its own origin and width).
 pub(crate) struct Band<'d> {
     pub(crate) rect: Rect,
+    pub(crate) x0: u32,
     pub(crate) y0: u32,
+    pub(crate) stride: usize,
     pub(crate) depth: Option<&'d mut [f32]>,
 }
 
@@ -162,83 +165,240 @@ struct Tri<'t> {
     corners: Option<&'t [[f64; 3]; 3]>,
 }
 
+/// What the cheap per-triangle tests decide, before any pixel is touched.
+enum Class {
+    /// A NaN/∞ clip coordinate or an out-of-range index.
+    Skipped,
+    /// Entirely outside one clip plane.
+    Outside,
+    /// Inside every plane and back-facing (per [`Cull`]) or of zero area after snapping.
+    Culled,
+    /// Inside every plane and kept: its screen vertices and the pixels of the rectangle asked
+    /// for whose centre lies in its bounding box (`(row0, row1, col0, col1)`, empty when
+    /// `row0 > row1` or `col0 > col1`).
+    Inside([SVert; 3], (i64, i64, i64, i64)),
+    /// Crosses the clip planes of this mask.
+    Clipped(u8),
+}
+
+/// A screen-tile grid over the viewport: tiles of `tw × th` pixels, `nx × ny` of them, tile
+/// `(tx, ty)` at index `ty·nx + tx`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TileGrid {
+    pub(crate) tw: u32,
+    pub(crate) th: u32,
+    pub(crate) nx: u32,
+    pub(crate) ny: u32,
+}
+
+impl TileGrid {
+    /// Tiles of `tw × th` (both ≥ 1) covering `vp`.
+    pub(crate) fn new(vp: Viewport, tw: u32, th: u32) -> Self {
+        let (tw, th) = (tw.max(1), th.max(1));
+        Self {
+            tw,
+            th,
+            nx: vp.width.div_ceil(tw),
+            ny: vp.height.div_ceil(th),
+        }
+    }
+
+    /// Number of tiles.
+    pub(crate) fn len(&self) -> usize {
+        self.nx as usize * self.ny as usize
+    }
+
+    /// The pixels of tile `(tx, ty)`, clamped to `vp`.
+    pub(crate) fn rect(&self, vp: Viewport, tx: u32, ty: u32) -> Rect {
+        let x0 = tx.saturating_mul(self.tw).min(vp.width);
+        let y0 = ty.saturating_mul(self.th).min(vp.height);
+        Rect {
+            x0,
+            y0,
+            x1: x0.saturating_add(self.tw).min(vp.width),
+            y1: y0.saturating_add(self.th).min(vp.height),
+        }
+    }
+}
+
+/// An [`Emit`] that receives nothing (only the counts of a draw are wanted).
+struct NoEmit;
+
+impl Emit for NoEmit {
+    #[inline]
+    fn emit(&mut self, _i: usize, _x: u32, _y: u32, _tri: u32, _z: f32, _b: [f32; 3]) {}
+}
+
 impl Pipe<'_> {
+    /// The cheap tests of triangle `tri` against the pixels of `rect`: the same decisions,
+    /// in the same order, as a full draw takes.
+    #[inline]
+    fn classify(&self, tri: &[u32; 3], rect: Rect) -> Class {
+        let (Some(a), Some(b), Some(c)) = (
+            self.verts.get(tri[0] as usize),
+            self.verts.get(tri[1] as usize),
+            self.verts.get(tri[2] as usize),
+        ) else {
+            return Class::Skipped;
+        };
+        let or = a.code | b.code | c.code;
+        if or & BAD != 0 {
+            return Class::Skipped;
+        }
+        if a.code & b.code & c.code != 0 {
+            return Class::Outside;
+        }
+        if or != 0 {
+            return Class::Clipped(or);
+        }
+        // The cheap part of `raster` first, on the integer positions, so that culled
+        // triangles and ones covering no pixel centre of the rectangle (most of a dense
+        // mesh's) skip the setup: the same outcome as `raster` would give.
+        let xs = [i64::from(a.x), i64::from(b.x), i64::from(c.x)];
+        let ys = [i64::from(a.y), i64::from(b.y), i64::from(c.y)];
+        let area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0]);
+        let keep = area != 0
+            && match self.cull {
+                Cull::Back => area < 0,
+                Cull::Front => area > 0,
+                Cull::None => true,
+            };
+        if !keep {
+            return Class::Culled;
+        }
+        let sv = |p: &PVert| SVert {
+            x: i64::from(p.x),
+            y: i64::from(p.y),
+            z: f64::from(p.z),
+            iw: p.iw,
+        };
+        Class::Inside([sv(a), sv(b), sv(c)], centre_box(rect, xs, ys))
+    }
+
     /// Rasterize every triangle into `band`.
     pub(crate) fn run<E: Emit + ?Sized>(&self, band: &mut Band<'_>, emit: &mut E) -> RasterStats {
         let mut stats = RasterStats::default();
-        let nv = self.verts.len();
         for (t, tri) in self.triangles.iter().enumerate() {
-            let (i0, i1, i2) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
-            if i0 >= nv || i1 >= nv || i2 >= nv {
-                stats.skipped += 1;
-                continue;
-            }
-            let (Some(a), Some(b), Some(c)) =
-                (self.verts.get(i0), self.verts.get(i1), self.verts.get(i2))
-            else {
-                stats.skipped += 1;
-                continue;
-            };
-            let or = a.code | b.code | c.code;
-            if or & BAD != 0 {
-                stats.skipped += 1;
-                continue;
-            }
-            if a.code & b.code & c.code != 0 {
-                stats.outside += 1;
-                continue;
-            }
             let id = t as u32;
-            let drawn = if or == 0 {
-                // The cheap part of `raster` first, on the integer positions, so that culled
-                // triangles and ones covering no pixel centre of the band (most of a dense
-                // mesh's) skip the setup: the same outcome as `raster` would give.
-                let xs = [i64::from(a.x), i64::from(b.x), i64::from(c.x)];
-                let ys = [i64::from(a.y), i64::from(b.y), i64::from(c.y)];
-                let area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0]);
-                let keep = area != 0
-                    && match self.cull {
-                        Cull::Back => area < 0,
-                        Cull::Front => area > 0,
-                        Cull::None => true,
-                    };
-                if !keep {
-                    stats.culled += 1;
-                    continue;
-                }
-                let (row0, row1, col0, col1) = centre_box(band.rect, xs, ys);
-                if row0 > row1 || col0 > col1 {
+            match self.classify(tri, band.rect) {
+                Class::Skipped => stats.skipped += 1,
+                Class::Outside => stats.outside += 1,
+                Class::Culled => stats.culled += 1,
+                Class::Inside(v, (row0, row1, col0, col1)) => {
                     stats.drawn += 1;
-                    continue;
-                }
-                let sv = |p: &PVert| SVert {
-                    x: i64::from(p.x),
-                    y: i64::from(p.y),
-                    z: f64::from(p.z),
-                    iw: p.iw,
-                };
-                let tri = Tri {
-                    v: [sv(a), sv(b), sv(c)],
-                    corners: None,
-                };
-                self.raster(&tri, id, band, emit)
-            } else {
-                stats.clipped += 1;
-                match self.clip(tri, or, id, band, emit) {
-                    Some(d) => d,
-                    None => {
-                        stats.outside += 1;
-                        continue;
+                    if row0 <= row1 && col0 <= col1 {
+                        // Area and culling were checked: `raster` draws it.
+                        self.raster(&Tri { v, corners: None }, id, band, emit);
                     }
                 }
-            };
-            if drawn {
-                stats.drawn += 1;
-            } else {
-                stats.culled += 1;
+                Class::Clipped(mask) => {
+                    stats.clipped += 1;
+                    match self.clip(tri, mask, id, band, emit) {
+                        Some(true) => stats.drawn += 1,
+                        Some(false) => stats.culled += 1,
+                        None => stats.outside += 1,
+                    }
+                }
             }
         }
         stats
+    }
+
+    /// Bin the triangles `first..` (`first` plus their position in `tris`) to the tiles of
+    /// `grid` whose pixels they may cover, in triangle order, appending their indices to
+    /// `bins` (one list per tile). A triangle inside every clip plane goes to the tiles its
+    /// pixel-centre bounding box meets; a clipped one that survives to every tile. Returns
+    /// the counts a full draw of these triangles gives (they do not depend on the pixels).
+    pub(crate) fn bin(
+        &self,
+        first: usize,
+        tris: &[[u32; 3]],
+        grid: &TileGrid,
+        bins: &mut [Vec<u32>],
+    ) -> RasterStats {
+        let mut stats = RasterStats::default();
+        let full = Rect {
+            x0: 0,
+            y0: 0,
+            x1: self.vp.width,
+            y1: self.vp.height,
+        };
+        let nx = grid.nx as usize;
+        let (tw, th) = (i64::from(grid.tw), i64::from(grid.th));
+        let mut none = Band {
+            rect: Rect {
+                x0: 0,
+                y0: 0,
+                x1: 0,
+                y1: 0,
+            },
+            x0: 0,
+            y0: 0,
+            stride: 0,
+            depth: None,
+        };
+        for (k, tri) in tris.iter().enumerate() {
+            let id = (first + k) as u32;
+            match self.classify(tri, full) {
+                Class::Skipped => stats.skipped += 1,
+                Class::Outside => stats.outside += 1,
+                Class::Culled => stats.culled += 1,
+                Class::Inside(_, (row0, row1, col0, col1)) => {
+                    stats.drawn += 1;
+                    if row0 > row1 || col0 > col1 {
+                        continue;
+                    }
+                    // Inside the viewport, so non-negative and below its size.
+                    let (tx0, tx1) = ((col0 / tw) as usize, (col1 / tw) as usize);
+                    let (ty0, ty1) = ((row0 / th) as usize, (row1 / th) as usize);
+                    for ty in ty0..=ty1 {
+                        for tx in tx0..=tx1 {
+                            if let Some(b) = bins.get_mut(ty * nx + tx) {
+                                b.push(id);
+                            }
+                        }
+                    }
+                }
+                Class::Clipped(mask) => {
+                    stats.clipped += 1;
+                    match self.clip(tri, mask, id, &mut none, &mut NoEmit) {
+                        Some(true) => {
+                            stats.drawn += 1;
+                            for b in bins.iter_mut() {
+                                b.push(id);
+                            }
+                        }
+                        Some(false) => stats.culled += 1,
+                        None => stats.outside += 1,
+                    }
+                }
+            }
+        }
+        stats
+    }
+
+    /// Rasterize the triangles `ids` (in this order) into `band`: for the pixels of
+    /// `band.rect`, exactly what [`Pipe::run`] draws there.
+    pub(crate) fn draw_ids<E: Emit + ?Sized>(
+        &self,
+        ids: &[u32],
+        band: &mut Band<'_>,
+        emit: &mut E,
+    ) {
+        for &id in ids {
+            let Some(tri) = self.triangles.get(id as usize) else {
+                continue;
+            };
+            match self.classify(tri, band.rect) {
+                Class::Inside(v, (row0, row1, col0, col1)) if row0 <= row1 && col0 <= col1 => {
+                    self.raster(&Tri { v, corners: None }, id, band, emit);
+                }
+                Class::Clipped(mask) => {
+                    self.clip(tri, mask, id, band, emit);
+                }
+                _ => {}
+            }
+        }
     }
 
     /// Clip against the planes in `mask` and draw the fan; `None` if nothing is left.
@@ -374,7 +534,8 @@ impl Pipe<'_> {
         // Narrow triangles find each row's span by testing the few pixels of the bounding
         // box (the same exact integer test); wide ones solve it with three divisions.
         let narrow = col1 - col0 < NARROW_PIXELS;
-        let width = self.vp.width as usize;
+        let stride = band.stride;
+        let bx0 = band.x0 as usize;
         let step = [ea[0] * SUB, ea[1] * SUB];
         for py in row0..=row1 {
             let ys = py * SUB + half;
@@ -420,7 +581,7 @@ impl Pipe<'_> {
             let mut e0i = ea[0] * xs + k_at[0];
             let mut e1i = ea[1] * xs + k_at[1];
             let y = py as u32;
-            let row = (y - band.y0) as usize * width;
+            let row = (y - band.y0) as usize * stride;
             for px in lo..=hi {
                 let e0 = e0i as f32 * inv_area;
                 let e1 = e1i as f32 * inv_area;
@@ -429,7 +590,7 @@ impl Pipe<'_> {
                 let e2 = 1.0 - e0 - e1;
                 let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
                 let x = px as u32;
-                let i = row + x as usize;
+                let i = row.wrapping_add((x as usize).wrapping_sub(bx0));
                 if let Some(d) = band.depth.as_deref_mut() {
                     let Some(slot) = d.get_mut(i) else { continue };
                     if zf >= *slot {

@@ -1,7 +1,7 @@
 //! The [`Renderer`]'s three phases, and the helpers that run them in bands.
 
 use super::output::Display;
-use super::resolve::{Resolve, background_pixels};
+use super::resolve::{Resolve, VisView, background_pixels};
 use super::shade::{PixelMono, PixelRgb, Shader};
 use super::{
     Background, Frame, Rays, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading,
@@ -135,6 +135,9 @@ impl Renderer {
             stats: RasterStats::default(),
             relit: None,
             rasterized: None,
+            binned: false,
+            grid: None,
+            bins: Vec::new(),
             dirty: EMPTY_RECT,
             verified: None,
             #[cfg(feature = "parallel")]
@@ -251,12 +254,8 @@ impl Renderer {
         if self.relit != Some(key(mesh)) {
             return Err(RenderError::OutOfOrder);
         }
-        let m = self.mvp;
-        self.clip.clear();
-        self.clip
-            .extend(mesh.positions().iter().map(|&p| m.transform_point(p)));
+        self.vertex_stage(mesh);
         let vp = self.vis.viewport();
-        pipeline::prepare(vp, &self.clip, &mut self.verts);
         let pipe = Pipe {
             vp,
             cull: self.options.cull,
@@ -329,8 +328,18 @@ impl Renderer {
         self.dirty = cur;
         self.frame.covered = cur;
         self.stats = stats;
+        self.binned = false;
         self.rasterized = Some(key(mesh));
         Ok(stats)
+    }
+
+    /// Clip-space positions and projected vertices of `mesh`.
+    pub(super) fn vertex_stage(&mut self, mesh: &crate::Mesh) {
+        let m = self.mvp;
+        self.clip.clear();
+        self.clip
+            .extend(mesh.positions().iter().map(|&p| m.transform_point(p)));
+        pipeline::prepare(self.vis.viewport(), &self.clip, &mut self.verts);
     }
 
     /// The counts of the last [`Renderer::rasterize`].
@@ -339,7 +348,8 @@ impl Renderer {
         self.stats
     }
 
-    /// The visibility buffer of the last [`Renderer::rasterize`] (`ssaa·width × ssaa·height`).
+    /// The visibility buffer of the last [`Renderer::rasterize`] (`ssaa·width × ssaa·height`;
+    /// [`Renderer::render`] does not draw it).
     #[must_use]
     pub fn visibility(&self) -> &VisibilityBuffer {
         &self.vis
@@ -356,11 +366,14 @@ impl Renderer {
         if self.relit != Some(k) || self.rasterized != Some(k) {
             return Err(RenderError::OutOfOrder);
         }
+        if self.binned {
+            return self.resolve_tiled(scene);
+        }
         let f = &self.frame;
         let shader = make_shader(f, self.options.shading, scene)?;
         let ctx = Resolve {
             f,
-            vis: &self.vis,
+            vis: VisView::whole(&self.vis, f.covered),
             shader: &shader,
             background: self.options.background,
         };
@@ -425,9 +438,34 @@ impl Renderer {
         }
         let f = &self.frame;
         let shader = make_shader(f, self.options.shading, scene)?;
+        // After `render`, which draws tile by tile, the whole buffer is drawn here.
+        let full;
+        let vis = if self.binned {
+            let vp = self.vis.viewport();
+            let pipe = Pipe {
+                vp,
+                cull: self.options.cull,
+                positions: &self.clip,
+                verts: &self.verts,
+                triangles: scene.mesh.triangles(),
+            };
+            let mut v = VisibilityBuffer::new(vp);
+            let rect = Rect {
+                x0: 0,
+                y0: 0,
+                x1: vp.width(),
+                y1: vp.height(),
+            };
+            let (d, t, b) = v.parts_mut();
+            crate::raster::draw_visibility_band(&pipe, rect, 0, d, t, b);
+            full = v;
+            VisView::whole(&full, rect_of(f))
+        } else {
+            VisView::whole(&self.vis, f.covered)
+        };
         let ctx = Resolve {
             f,
-            vis: &self.vis,
+            vis,
             shader: &shader,
             background: self.options.background,
         };
@@ -442,14 +480,22 @@ impl Renderer {
         Ok(())
     }
 
-    /// All three phases: [`Renderer::relight`], [`Renderer::rasterize`],
-    /// [`Renderer::resolve`].
+    /// A whole frame: [`Renderer::relight`], then rasterization and resolve fused tile by
+    /// tile — the same pixmap, bit for bit, and the same [`Renderer::stats`] as
+    /// [`Renderer::rasterize`] followed by [`Renderer::resolve`], faster: the vertex stage
+    /// and triangle setup run once, the triangles are binned to screen tiles of
+    /// 128 × 32 samples, and each tile is rasterized into a small visibility buffer that stays
+    /// in cache and resolved straight into the pixmap (tiles no triangle reaches get the
+    /// background without rasterization). The whole [`Renderer::visibility`] buffer is not
+    /// drawn (it keeps what the last [`Renderer::rasterize`] drew). Afterwards
+    /// [`Renderer::relight`] + [`Renderer::resolve`] re-resolve the binned tiles under a new
+    /// light, and [`Renderer::resolve_linear`] draws the whole buffer it needs itself.
     ///
     /// # Errors
     /// As the three phases.
     pub fn render(&mut self, scene: &Scene<'_>) -> Result<&Pixmap, RenderError> {
         self.relight(scene)?;
-        self.rasterize(scene)?;
+        self.bin(scene)?;
         self.resolve(scene)
     }
 
@@ -460,7 +506,7 @@ impl Renderer {
     }
 
     /// Number of row bands.
-    fn bands(&self) -> usize {
+    pub(super) fn bands(&self) -> usize {
         #[cfg(feature = "parallel")]
         {
             match (&self.pool, self.options.threads) {
@@ -528,7 +574,7 @@ where
 }
 
 /// The shader of one frame.
-fn make_shader<'a>(
+pub(super) fn make_shader<'a>(
     f: &'a Frame,
     shading: Shading,
     scene: &Scene<'a>,
@@ -592,6 +638,16 @@ fn make_shader<'a>(
         }
     };
     Ok(shader)
+}
+
+/// Every output pixel of the frame.
+fn rect_of(f: &Frame) -> Rect {
+    Rect {
+        x0: 0,
+        y0: 0,
+        x1: f.width,
+        y1: f.height,
+    }
 }
 
 const EMPTY_RECT: Rect = Rect {

@@ -5,7 +5,7 @@ use super::output::{CHUNK, Display};
 use super::shade::{self, Shader};
 use super::{Background, Frame, RenderOptions};
 use crate::Vec3;
-use crate::raster::VisibilityBuffer;
+use crate::raster::{Rect, VisibilityBuffer};
 use alloc::vec;
 use alloc::vec::Vec;
 use tiny_skia::{Pixmap, PremultipliedColorU8};
@@ -71,10 +71,48 @@ fn gradient_column(
     )
 }
 
+/// A window of a visibility buffer in sample coordinates: sample `(sx, sy)` at index
+/// `(sy − sy0)·stride + (sx − sx0)` of the slices (the whole buffer: origin 0, stride its
+/// width; a tile: its own origin and width). Samples outside the slices read as uncovered.
+#[derive(Clone, Copy)]
+pub(super) struct VisView<'a> {
+    pub(super) depth: &'a [f32],
+    pub(super) tri: &'a [u32],
+    pub(super) bary: &'a [[f32; 2]],
+    pub(super) stride: usize,
+    pub(super) sx0: usize,
+    pub(super) sy0: usize,
+    /// Output pixels outside which no sample is covered (every depth is 1).
+    pub(super) covered: Rect,
+}
+
+impl<'a> VisView<'a> {
+    /// The whole of `vis`, covered at most inside `covered`.
+    pub(super) fn whole(vis: &'a VisibilityBuffer, covered: Rect) -> Self {
+        Self {
+            depth: vis.depth(),
+            tri: vis.triangles(),
+            bary: vis.barycentrics(),
+            stride: vis.viewport().width() as usize,
+            sx0: 0,
+            sy0: 0,
+            covered,
+        }
+    }
+
+    /// Index of sample `(sx, sy)` (out of range, and so uncovered, outside the window).
+    #[inline]
+    fn index(&self, sx: usize, sy: usize) -> usize {
+        sy.wrapping_sub(self.sy0)
+            .wrapping_mul(self.stride)
+            .wrapping_add(sx.wrapping_sub(self.sx0))
+    }
+}
+
 /// The read-only inputs of the resolve.
 pub(super) struct Resolve<'a> {
     pub(super) f: &'a Frame,
-    pub(super) vis: &'a VisibilityBuffer,
+    pub(super) vis: VisView<'a>,
     pub(super) shader: &'a Shader<'a>,
     pub(super) background: Background,
 }
@@ -85,6 +123,22 @@ struct Samples {
     sum: [f32; 3],
     k: u32,
     env: [f32; 3],
+}
+
+/// Output pixels `rect` of an image whose pixel `(x, y)` is `out[(y − y0)·stride + x]`.
+pub(super) struct Target<'o> {
+    pub(super) out: &'o mut [PremultipliedColorU8],
+    pub(super) stride: usize,
+    pub(super) y0: usize,
+}
+
+impl Target<'_> {
+    /// Pixels `x0..x1` of row `y` (`None` outside `out`).
+    #[inline]
+    fn row(&mut self, y: usize, x0: usize, x1: usize) -> Option<&mut [PremultipliedColorU8]> {
+        let r = y.checked_sub(self.y0)?.checked_mul(self.stride)?;
+        self.out.get_mut(r.checked_add(x0)?..r.checked_add(x1)?)
+    }
 }
 
 impl Resolve<'_> {
@@ -103,26 +157,23 @@ impl Resolve<'_> {
     fn samples(&self, x: usize, y: usize) -> Samples {
         let f = self.f;
         let s = f.ssaa as usize;
-        let ws = f.width as usize * s;
-        let depth = self.vis.depth();
-        let tri = self.vis.triangles();
-        let bary = self.vis.barycentrics();
+        let v = &self.vis;
         let mut out = Samples {
             sum: [0.0; 3],
             k: 0,
             env: [0.0; 3],
         };
         for sy in 0..s {
-            let base = (y * s + sy) * ws + x * s;
+            let base = v.index(x * s, y * s + sy);
             for sx in 0..s {
-                let i = base + sx;
-                let d = depth.get(i).copied().unwrap_or(1.0);
+                let i = base.wrapping_add(sx);
+                let d = v.depth.get(i).copied().unwrap_or(1.0);
                 if d < 1.0 {
-                    let t = tri.get(i).copied().unwrap_or(u32::MAX);
-                    let [b1, b2] = bary.get(i).copied().unwrap_or([0.0; 2]);
-                    let v = self.shader.shade(t, [1.0 - b1 - b2, b1, b2], d);
-                    for (o, v) in out.sum.iter_mut().zip(v) {
-                        *o += v;
+                    let t = v.tri.get(i).copied().unwrap_or(u32::MAX);
+                    let [b1, b2] = v.bary.get(i).copied().unwrap_or([0.0; 2]);
+                    let c = self.shader.shade(t, [1.0 - b1 - b2, b1, b2], d);
+                    for (o, c) in out.sum.iter_mut().zip(c) {
+                        *o += c;
                     }
                     out.k += 1;
                 } else if matches!(self.background, Background::Environment) {
@@ -156,52 +207,49 @@ impl Resolve<'_> {
         [0, 1, 2].map(|c| (p.sum[c] + bg[c]) / n)
     }
 
-    /// [`Resolve::rows`] for one sample per pixel and a colour background `bg`: rows outside
-    /// the covered rectangle and the columns left and right of it are filled with the
+    /// [`Resolve::pixels`] for one sample per pixel and a colour background `bg`: rows
+    /// outside the covered rectangle and the columns left and right of it are filled with the
     /// background pixel; inside, [`CHUNK`] pixels at a time are shaded (uncovered ones take
     /// `bg`), tone mapped and encoded — the same values as pixel by pixel.
     #[inline]
     fn fast_rows<F: Fn(u32, [f32; 3], f32) -> [f32; 3]>(
         &self,
-        y0: u32,
-        out: &mut [PremultipliedColorU8],
+        rect: Rect,
+        out: &mut Target<'_>,
         bg: [f32; 3],
         shade: F,
     ) {
         let f = self.f;
         let d = &f.display;
-        let w = f.width as usize;
-        let (depth, tri, bary) = (
-            self.vis.depth(),
-            self.vis.triangles(),
-            self.vis.barycentrics(),
-        );
-        let cov = f.covered;
-        let (cx0, cx1) = (cov.x0 as usize, (cov.x1 as usize).clamp(cov.x0 as usize, w));
-        for (r, row) in out.chunks_mut(w).enumerate() {
-            let y = y0 as usize + r;
-            let start = y * w;
-            let inside = (cov.y0 as usize..cov.y1 as usize).contains(&y) && cx0 < cx1;
-            let (Some(dr), Some(tr), Some(br)) = (
-                depth.get(start + cx0..start + cx1),
-                tri.get(start + cx0..start + cx1),
-                bary.get(start + cx0..start + cx1),
-            ) else {
-                row.fill(f.bg_pixel);
+        let v = &self.vis;
+        let (x0, x1) = (rect.x0 as usize, rect.x1 as usize);
+        let cov = v.covered;
+        let cx0 = (cov.x0 as usize).clamp(x0, x1);
+        let cx1 = (cov.x1 as usize).clamp(cx0, x1);
+        for y in rect.y0 as usize..rect.y1 as usize {
+            let Some(row) = out.row(y, x0, x1) else {
                 continue;
             };
-            if !inside {
+            let inside = (cov.y0 as usize..cov.y1 as usize).contains(&y) && cx0 < cx1;
+            let start = v.index(cx0, y);
+            let span = start..start.wrapping_add(cx1 - cx0);
+            let (Some(dr), Some(tr), Some(br), true) = (
+                v.depth.get(span.clone()),
+                v.tri.get(span.clone()),
+                v.bary.get(span),
+                inside,
+            ) else {
                 // Outside the covered rectangle every depth is 1: background.
                 row.fill(f.bg_pixel);
                 continue;
-            }
-            if let Some(left) = row.get_mut(..cx0) {
+            };
+            if let Some(left) = row.get_mut(..cx0 - x0) {
                 left.fill(f.bg_pixel);
             }
-            if let Some(right) = row.get_mut(cx1..) {
+            if let Some(right) = row.get_mut(cx1 - x0..) {
                 right.fill(f.bg_pixel);
             }
-            let Some(mid) = row.get_mut(cx0..cx1) else {
+            let Some(mid) = row.get_mut(cx0 - x0..cx1 - x0) else {
                 continue;
             };
             let chunks = mid
@@ -237,13 +285,30 @@ impl Resolve<'_> {
         }
     }
 
-    /// Resolve output rows starting at `y0` into `out` (whole rows).
+    /// Resolve whole output rows starting at `y0` into `out`.
     pub(super) fn rows(&self, y0: u32, out: &mut [PremultipliedColorU8]) {
-        let f = self.f;
-        let w = f.width as usize;
+        let w = self.f.width;
         if w == 0 {
             return;
         }
+        let n = u32::try_from(out.len() / w as usize).unwrap_or(u32::MAX);
+        let rect = Rect {
+            x0: 0,
+            x1: w,
+            y0,
+            y1: y0.saturating_add(n).min(self.f.height),
+        };
+        let mut t = Target {
+            out,
+            stride: w as usize,
+            y0: y0 as usize,
+        };
+        self.pixels(rect, &mut t);
+    }
+
+    /// Resolve the output pixels `rect` into `out`.
+    pub(super) fn pixels(&self, rect: Rect, out: &mut Target<'_>) {
+        let f = self.f;
         let debug = self.shader.is_debug();
         let n = (f.ssaa * f.ssaa) as f32;
         let d = &f.display;
@@ -253,17 +318,20 @@ impl Resolve<'_> {
             // without its per-sample bookkeeping; per-vertex shading inlined.
             match self.shader {
                 Shader::Vertex { tris, radiance } => {
-                    self.fast_rows(y0, out, bg, |t, b, _| shade::vertex(tris, radiance, t, b));
+                    self.fast_rows(rect, out, bg, |t, b, _| shade::vertex(tris, radiance, t, b));
                 }
-                s => self.fast_rows(y0, out, bg, |t, b, dv| s.shade(t, b, dv)),
+                s => self.fast_rows(rect, out, bg, |t, b, dv| s.shade(t, b, dv)),
             }
             return;
         }
-        for (r, row) in out.chunks_mut(w).enumerate() {
-            let y = y0 as usize + r;
+        let x0 = rect.x0 as usize;
+        for y in rect.y0 as usize..rect.y1 as usize {
+            let Some(row) = out.row(y, x0, rect.x1 as usize) else {
+                continue;
+            };
             let row_bg = f.bg_rows.get(y).copied().unwrap_or(f.bg_pixel);
-            for (x, px) in row.iter_mut().enumerate() {
-                let p = self.samples(x, y);
+            for (i, px) in row.iter_mut().enumerate() {
+                let p = self.samples(x0 + i, y);
                 let kf = p.k as f32;
                 *px = match self.background {
                     _ if p.k == 0 && !matches!(self.background, Background::Environment) => row_bg,
@@ -303,6 +371,23 @@ impl Resolve<'_> {
                 };
             }
         }
+    }
+
+    /// The background of output pixels `rect` where no sample is covered, for the colour and
+    /// gradient backgrounds (what [`Resolve::pixels`] writes there); `false` (nothing written)
+    /// for the environment, which depends on the sample.
+    pub(super) fn empty(&self, rect: Rect, out: &mut Target<'_>) -> bool {
+        if matches!(self.background, Background::Environment) {
+            return false;
+        }
+        let f = self.f;
+        for y in rect.y0 as usize..rect.y1 as usize {
+            let row_bg = f.bg_rows.get(y).copied().unwrap_or(f.bg_pixel);
+            if let Some(row) = out.row(y, rect.x0 as usize, rect.x1 as usize) {
+                row.fill(row_bg);
+            }
+        }
+        true
     }
 }
 

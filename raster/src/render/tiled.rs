@@ -1,0 +1,261 @@
+//! The fused, tiled frame of [`Renderer::render`]: the triangles are binned to screen tiles
+//! once, then each tile is rasterized into a small visibility buffer that stays in cache and
+//! resolved straight into the pixmap.
+//!
+//! Same pixels as the separate phases, bit for bit: a sample's coverage, depth and
+//! barycentrics depend only on the triangle and the sample (never on the rectangle drawn),
+//! each tile receives its triangles in ascending index order (so the strict depth test keeps
+//! the same fragment on ties), and the resolve of a pixel reads only that pixel's samples.
+
+use super::resolve::{Resolve, Target, VisView};
+use super::{RenderError, Renderer, Scene, key, renderer::make_shader};
+use crate::raster::pipeline::{Pipe, TileGrid};
+use crate::raster::{RasterStats, Rect, draw_visibility_tile};
+use alloc::vec;
+use alloc::vec::Vec;
+use tiny_skia::Pixmap;
+
+/// Tile width in samples (a multiple of every supersampling factor).
+pub(super) const TILE_W: u32 = 128;
+/// Tile height in samples (a multiple of every supersampling factor).
+pub(super) const TILE_H: u32 = 32;
+
+/// `a + b`, count by count.
+pub(super) fn add_stats(a: RasterStats, b: RasterStats) -> RasterStats {
+    RasterStats {
+        drawn: a.drawn + b.drawn,
+        culled: a.culled + b.culled,
+        clipped: a.clipped + b.clipped,
+        outside: a.outside + b.outside,
+        skipped: a.skipped + b.skipped,
+    }
+}
+
+/// One tile's visibility buffers, reused from tile to tile.
+struct TileBuffers {
+    depth: Vec<f32>,
+    tri: Vec<u32>,
+    bary: Vec<[f32; 2]>,
+}
+
+impl TileBuffers {
+    fn new() -> Self {
+        let n = (TILE_W * TILE_H) as usize;
+        Self {
+            depth: vec![1.0; n],
+            tri: vec![0; n],
+            bary: vec![[0.0; 2]; n],
+        }
+    }
+}
+
+impl Renderer {
+    /// The vertex stage and the binning of `render`: clip-space positions, projected
+    /// vertices, and per tile the triangles that may cover it. Sets the counts.
+    pub(super) fn bin(&mut self, scene: &Scene<'_>) -> Result<RasterStats, RenderError> {
+        self.rasterized = None;
+        let mesh = scene.mesh;
+        if self.relit != Some(key(mesh)) {
+            return Err(RenderError::OutOfOrder);
+        }
+        self.vertex_stage(mesh);
+        let vp = self.vis.viewport();
+        let grid = TileGrid::new(vp, TILE_W, TILE_H);
+        let tris = mesh.triangles();
+        // One list per tile and chunk of triangles; chunk `c` holds triangles
+        // `c·per..(c+1)·per`, so reading a tile's lists in chunk order is triangle order.
+        let chunks = self.bands().clamp(1, MAX_CHUNKS);
+        let per = tris.len().div_ceil(chunks).max(1);
+        let nt = grid.len();
+        self.bins.resize_with(chunks * nt, Vec::new);
+        self.bins.truncate(chunks * nt);
+        for b in &mut self.bins {
+            b.clear();
+        }
+        let pipe = Pipe {
+            vp,
+            cull: self.options.cull,
+            positions: &self.clip,
+            verts: &self.verts,
+            triangles: tris,
+        };
+        let job = |c: usize, bins: &mut [Vec<u32>]| {
+            let first = c.saturating_mul(per).min(tris.len());
+            let last = first.saturating_add(per).min(tris.len());
+            pipe.bin(first, tris.get(first..last).unwrap_or(&[]), &grid, bins)
+        };
+        let stats = {
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                if chunks > 1 {
+                    let mut run = || {
+                        self.bins
+                            .par_chunks_mut(nt.max(1))
+                            .enumerate()
+                            .map(|(c, b)| job(c, b))
+                            .collect::<Vec<_>>()
+                    };
+                    let all = match &self.pool {
+                        Some(p) => p.install(run),
+                        None => run(),
+                    };
+                    all.into_iter().fold(RasterStats::default(), add_stats)
+                } else {
+                    job(0, &mut self.bins)
+                }
+            }
+            #[cfg(not(feature = "parallel"))]
+            {
+                job(0, &mut self.bins)
+            }
+        };
+        self.grid = Some(grid);
+        self.stats = stats;
+        self.binned = true;
+        self.rasterized = Some(key(mesh));
+        Ok(stats)
+    }
+
+    /// Rasterize and resolve tile by tile (after [`Renderer::bin`]).
+    pub(super) fn resolve_tiled(&mut self, scene: &Scene<'_>) -> Result<&Pixmap, RenderError> {
+        let Some(grid) = self.grid else {
+            return Err(RenderError::OutOfOrder);
+        };
+        let f = &self.frame;
+        let shader = make_shader(f, self.options.shading, scene)?;
+        let vp = self.vis.viewport();
+        let pipe = Pipe {
+            vp,
+            cull: self.options.cull,
+            positions: &self.clip,
+            verts: &self.verts,
+            triangles: scene.mesh.triangles(),
+        };
+        let s = f.ssaa.max(1);
+        let nt = grid.len();
+        let chunks = self.bins.len() / nt.max(1);
+        let bins = &self.bins;
+        let width = f.width as usize;
+        let strip_rows = (grid.th / s).max(1) as usize;
+        let background = self.options.background;
+        let shader = &shader;
+        let pipe = &pipe;
+        // Strip `ty` of tiles: output rows `ty·th/s ..`.
+        let strip = move |ty: usize, out: &mut [tiny_skia::PremultipliedColorU8]| {
+            let mut buf: Option<TileBuffers> = None;
+            let empty = Resolve {
+                f,
+                vis: VisView {
+                    depth: &[],
+                    tri: &[],
+                    bary: &[],
+                    stride: 0,
+                    sx0: 0,
+                    sy0: 0,
+                    covered: Rect {
+                        x0: 0,
+                        y0: 0,
+                        x1: 0,
+                        y1: 0,
+                    },
+                },
+                shader,
+                background,
+            };
+            let mut target = Target {
+                out,
+                stride: width,
+                y0: ty * strip_rows,
+            };
+            for tx in 0..grid.nx {
+                let t = ty * grid.nx as usize + tx as usize;
+                let sr = grid.rect(vp, tx, ty as u32);
+                let pr = Rect {
+                    x0: sr.x0 / s,
+                    y0: sr.y0 / s,
+                    x1: sr.x1 / s,
+                    y1: sr.y1 / s,
+                };
+                let mut lists: [&[u32]; MAX_CHUNKS] = [&[]; MAX_CHUNKS];
+                let mut any = false;
+                for (c, l) in lists.iter_mut().enumerate().take(chunks) {
+                    *l = bins.get(c * nt + t).map_or(&[], Vec::as_slice);
+                    any |= !l.is_empty();
+                }
+                let stride = (sr.x1 - sr.x0) as usize;
+                let n = stride * (sr.y1 - sr.y0) as usize;
+                let b = buf.get_or_insert_with(TileBuffers::new);
+                let (Some(depth), Some(tri), Some(bary)) = (
+                    b.depth.get_mut(..n),
+                    b.tri.get_mut(..n),
+                    b.bary.get_mut(..n),
+                ) else {
+                    continue;
+                };
+                if !any && empty.empty(pr, &mut target) {
+                    continue;
+                }
+                depth.fill(1.0);
+                if any {
+                    draw_visibility_tile(
+                        pipe,
+                        lists.get(..chunks).unwrap_or(&[]),
+                        sr,
+                        depth,
+                        tri,
+                        bary,
+                    );
+                }
+                let r = Resolve {
+                    f,
+                    vis: VisView {
+                        depth,
+                        tri,
+                        bary,
+                        stride,
+                        sx0: sr.x0 as usize,
+                        sy0: sr.y0 as usize,
+                        covered: pr,
+                    },
+                    shader,
+                    background,
+                };
+                r.pixels(pr, &mut target);
+            }
+        };
+        let bands = self.bands();
+        let pixels = self.pixmap.pixels_mut();
+        let n = strip_rows * width;
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            if bands > 1 {
+                let mut run = move || {
+                    pixels
+                        .par_chunks_mut(n.max(1))
+                        .enumerate()
+                        .for_each(|(ty, out)| strip(ty, out));
+                };
+                match &self.pool {
+                    Some(p) => p.install(run),
+                    None => run(),
+                }
+            } else {
+                for (ty, out) in pixels.chunks_mut(n.max(1)).enumerate() {
+                    strip(ty, out);
+                }
+            }
+        }
+        #[cfg(not(feature = "parallel"))]
+        let _ = bands;
+        #[cfg(not(feature = "parallel"))]
+        for (ty, out) in pixels.chunks_mut(n.max(1)).enumerate() {
+            strip(ty, out);
+        }
+        Ok(&self.pixmap)
+    }
+}
+
+/// Most triangle chunks binned separately (threads of the binning).
+pub(super) const MAX_CHUNKS: usize = 64;

@@ -1,0 +1,337 @@
+//! The fused, tiled frame of `Renderer::render` against the separate phases (`relight`,
+//! `rasterize` into the whole visibility buffer, `resolve`): the same pixmap bit for bit and
+//! the same counts, for every shading mode, supersampling factor, culling mode, background
+//! and thread count, on the bunny and on adversarial meshes (triangles spanning many tiles,
+//! coplanar duplicates, triangles crossing the near plane, triangles too small to survive
+//! snapping, vertices that overflow to ∞ in clip space).
+
+#[path = "common/scenes.rs"]
+mod scenes;
+
+use shlight_core::light::{GRACE_CATHEDRAL, Light};
+use shlight_core::{Sh, ShRgb, Vec3, Zh};
+use shlight_raster::raster::{Camera, Cull, RasterStats};
+use shlight_raster::render::{
+    Background, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
+};
+use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
+use shlight_raster::{BuildOptions, Mesh, MeshData};
+
+/// Largest difference allowed between a tiled and a phased pixmap, in 8-bit codes: none.
+const PIXEL_CODE_TOLERANCE: u8 = 0;
+
+fn du_transfer<const N: usize>(mesh: &Mesh) -> Transfer<N>
+where
+    Sh<N>: shlight_core::Basis,
+{
+    let t = mesh
+        .normals()
+        .iter()
+        .map(|&n| Zh::clamped_cosine().rotate_to(n).unwrap())
+        .collect();
+    let info = TransferInfo {
+        kind: TransferKind::Unshadowed,
+        bounces: 0,
+        samples: 0,
+        seed: 0,
+        ray_offset: 0.0,
+        mesh_hash: mesh.content_hash(),
+    };
+    Transfer::from_parts(info, TransferData::Mono(t)).unwrap()
+}
+
+fn light() -> ShRgb<16> {
+    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
+    let mut l: ShRgb<16> = sun.sh();
+    l += GRACE_CATHEDRAL.pad();
+    l
+}
+
+/// Large triangles crossing many tiles, two coplanar copies of one (the first drawn must
+/// win the strict depth test on ties), a sliver, a triangle far smaller than the sub-pixel
+/// grid, and a triangle with a vertex so far away that its clip coordinates overflow.
+fn adversarial() -> Mesh {
+    let p = vec![
+        // 0..3: a big triangle across the view.
+        Vec3::new(-3.0, -2.0, 0.0),
+        Vec3::new(3.0, -2.0, 0.0),
+        Vec3::new(0.0, 2.5, 0.0),
+        // 3..6: a tilted one through it.
+        Vec3::new(-2.0, 1.5, -1.0),
+        Vec3::new(-1.0, -1.5, 1.0),
+        Vec3::new(2.5, 0.5, 0.5),
+        // 6..9: a coplanar triangle (another copy of the same geometry further down).
+        Vec3::new(-0.5, -0.5, 0.4),
+        Vec3::new(0.7, -0.4, 0.4),
+        Vec3::new(0.1, 0.9, 0.4),
+        // 9..12: a sliver.
+        Vec3::new(-2.5, 0.0, 0.6),
+        Vec3::new(2.5, 0.01, 0.6),
+        Vec3::new(2.5, 0.02, 0.6),
+        // 12..15: tiny.
+        Vec3::new(0.3, 0.3, 0.7),
+        Vec3::new(0.300_001, 0.3, 0.7),
+        Vec3::new(0.3, 0.300_001, 0.7),
+        // 15..18: one vertex far away (clip coordinates overflow to ∞).
+        Vec3::new(0.0, 0.0, 0.2),
+        Vec3::new(0.5, 0.0, 0.2),
+        Vec3::new(0.0, 3.0e38, 0.2),
+    ];
+    let t = vec![
+        [0, 1, 2],
+        [3, 4, 5],
+        [6, 7, 8],
+        [6, 7, 8],
+        [8, 7, 6],
+        [9, 10, 11],
+        [12, 13, 14],
+        [15, 16, 17],
+    ];
+    // Keep the tiny triangle (which the default options drop as degenerate next to the
+    // far vertex).
+    let data = MeshData {
+        positions: p,
+        triangles: t,
+        ..MeshData::default()
+    };
+    let options = BuildOptions {
+        degenerate_height: 0.0,
+        ..BuildOptions::DEFAULT
+    };
+    Mesh::from_data(data, &options).unwrap().0
+}
+
+/// A floor reaching behind the camera: its triangles cross the near plane.
+fn floor() -> Mesh {
+    let g = 6;
+    let mut p = Vec::new();
+    for i in 0..=g {
+        for j in 0..=g {
+            p.push(Vec3::new(
+                -20.0 + 40.0 * i as f32 / g as f32,
+                0.0,
+                -20.0 + 40.0 * j as f32 / g as f32,
+            ));
+        }
+    }
+    let mut t = Vec::new();
+    let v = |i: u32, j: u32| i * (g + 1) + j;
+    for i in 0..g {
+        for j in 0..g {
+            t.push([v(i, j), v(i, j + 1), v(i + 1, j)]);
+            t.push([v(i + 1, j), v(i, j + 1), v(i + 1, j + 1)]);
+        }
+    }
+    Mesh::new(p, t).unwrap()
+}
+
+struct Case {
+    name: &'static str,
+    mesh: Mesh,
+    camera: Option<Camera>,
+}
+
+fn cases() -> Vec<Case> {
+    vec![
+        Case {
+            name: "bunny",
+            mesh: Mesh::bunny(),
+            camera: None,
+        },
+        Case {
+            name: "sphere",
+            mesh: scenes::uv_sphere(24, 48),
+            camera: None,
+        },
+        Case {
+            name: "adversarial",
+            mesh: adversarial(),
+            camera: Some(Camera {
+                eye: Vec3::new(0.3, 0.2, 6.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_deg: 50.0,
+                near: 0.1,
+                far: 50.0,
+            }),
+        },
+        Case {
+            name: "floor",
+            mesh: floor(),
+            camera: Some(Camera {
+                eye: Vec3::new(0.5, 1.0, 3.0),
+                target: Vec3::new(0.0, 0.0, -4.0),
+                up: Vec3::Y,
+                fov_y_deg: 70.0,
+                near: 0.05,
+                far: 100.0,
+            }),
+        },
+    ]
+}
+
+/// Renders with the phases and with `render`, asserts equal pixmaps and counts.
+fn check(
+    case: &Case,
+    o: RenderOptions,
+    t3: &Transfer<16>,
+    t2: &Transfer<9>,
+    order2: bool,
+) -> RasterStats {
+    let l = light();
+    let scene = Scene {
+        mesh: &case.mesh,
+        transfer: if order2 {
+            SceneTransfer::Order2(t2)
+        } else {
+            SceneTransfer::Order3(t3)
+        },
+        light: &l,
+        albedo: [0.8, 0.7, 0.6],
+    };
+    let mut slow_o = o;
+    slow_o.threads = 1;
+    let mut slow = Renderer::new(slow_o).unwrap();
+    slow.relight(&scene).unwrap();
+    let slow_stats = slow.rasterize(&scene).unwrap();
+    let want = slow.resolve(&scene).unwrap().clone();
+    let mut fast = Renderer::new(o).unwrap();
+    let got = fast.render(&scene).unwrap().clone();
+    let what = format!(
+        "{} {:?} ssaa {} {:?} {:?} threads {} order2 {order2}",
+        case.name, o.shading, o.ssaa, o.cull, o.background, o.threads
+    );
+    assert_eq!(fast.stats(), slow_stats, "counts differ: {what}");
+    let worst = want
+        .data()
+        .iter()
+        .zip(got.data())
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap_or(0);
+    let first = want
+        .data()
+        .iter()
+        .zip(got.data())
+        .position(|(a, b)| a.abs_diff(*b) > PIXEL_CODE_TOLERANCE);
+    assert!(
+        worst.cmp(&PIXEL_CODE_TOLERANCE).is_le(),
+        "tiled frame differs by up to {worst} codes (tolerance {PIXEL_CODE_TOLERANCE}), first \
+         at byte {first:?} (pixel {:?}): {what}",
+        first.map(|i| ((i / 4) % o.width as usize, (i / 4) / o.width as usize))
+    );
+    // The linear image after `render` equals the one after the phases.
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    slow.resolve_linear(&scene, &mut a).unwrap();
+    fast.resolve_linear(&scene, &mut b).unwrap();
+    let same = a
+        .iter()
+        .zip(&b)
+        .all(|(x, y)| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()));
+    assert!(same && a.len() == b.len(), "linear images differ: {what}");
+    slow_stats
+}
+
+fn options(case: &Case, w: u32, h: u32) -> RenderOptions {
+    match case.camera {
+        Some(c) => {
+            // Framing only supplies the defaults here; the camera is the case's own.
+            let mut o = RenderOptions::framing(&Mesh::bunny(), w, h).unwrap();
+            o.camera = c;
+            o
+        }
+        None => RenderOptions::framing(&case.mesh, w, h).unwrap(),
+    }
+}
+
+#[test]
+fn tiled_render_equals_the_phases_bit_for_bit() {
+    let backgrounds = [
+        Background::Color([0.05, 0.1, 0.2]),
+        Background::Gradient {
+            top: [0.4, 0.5, 0.9],
+            bottom: [0.05, 0.03, 0.02],
+        },
+        Background::Environment,
+    ];
+    let shadings = [
+        Shading::Vertex,
+        Shading::Pixel,
+        Shading::Irradiance,
+        Shading::Normals,
+        Shading::Depth,
+    ];
+    for case in cases() {
+        let t3 = du_transfer::<16>(&case.mesh);
+        let t2 = du_transfer::<9>(&case.mesh);
+        let mut seen = RasterStats::default();
+        for ssaa in [1, 2, 4] {
+            // Odd sizes: partial tiles on the right and at the bottom.
+            let (w, h) = if ssaa == 1 { (301, 171) } else { (157, 93) };
+            for shading in shadings {
+                for bg in backgrounds {
+                    for cull in [Cull::Back, Cull::None, Cull::Front] {
+                        if cull != Cull::Back && shading != Shading::Vertex {
+                            continue;
+                        }
+                        for threads in [1, 2, 3] {
+                            let mut o = options(&case, w, h);
+                            o.ssaa = ssaa;
+                            o.shading = shading;
+                            o.background = bg;
+                            o.cull = cull;
+                            o.threads = threads;
+                            o.tonemap = ToneMap::Aces;
+                            let st = check(&case, o, &t3, &t2, false);
+                            seen.skipped = seen.skipped.max(st.skipped);
+                            seen.clipped = seen.clipped.max(st.clipped);
+                            seen.culled = seen.culled.max(st.culled);
+                            if shading == Shading::Pixel && threads == 1 {
+                                check(&case, o, &t3, &t2, true);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // The adversarial cases reach the paths they are there for.
+        match case.name {
+            "adversarial" => assert!(
+                seen.skipped >= 1 && seen.culled >= 2,
+                "adversarial counts {seen:?}"
+            ),
+            "floor" => assert!(seen.clipped >= 1, "floor counts {seen:?}"),
+            _ => {}
+        }
+    }
+}
+
+/// After `render`, a new light with `relight` + `resolve` (no new rasterization) gives the
+/// frame `render` gives under that light.
+#[test]
+fn relight_and_resolve_after_render_equals_render() {
+    let mesh = Mesh::bunny();
+    let t = du_transfer::<16>(&mesh);
+    let l1 = light();
+    let l2 = Light::directional(Vec3::new(-0.7, 0.3, 0.2), [0.3, 0.6, 1.0], 1.5)
+        .unwrap()
+        .sh();
+    let scene = |l| Scene {
+        mesh: &mesh,
+        transfer: SceneTransfer::Order3(&t),
+        light: l,
+        albedo: [0.8; 3],
+    };
+    let mut o = RenderOptions::framing(&mesh, 200, 150).unwrap();
+    o.background = Background::Color([0.1; 3]);
+    let mut r = Renderer::new(o).unwrap();
+    r.render(&scene(&l1)).unwrap();
+    r.relight(&scene(&l2)).unwrap();
+    let again = r.resolve(&scene(&l2)).unwrap().clone();
+    let fresh = Renderer::new(o)
+        .unwrap()
+        .render(&scene(&l2))
+        .unwrap()
+        .clone();
+    assert!(again.data() == fresh.data(), "relit frame differs");
+}
