@@ -110,22 +110,31 @@ fn light() -> ShRgb<16> {
 }
 
 fn frame(c: &mut Criterion) {
+    // `SHLIGHT_FRAME_ONLY=bunny` (or `dragon_res2`, `dragon_res1`) sets up that case only,
+    // for profiling one of them (e.g. under callgrind) without loading the others.
+    let only = std::env::var("SHLIGHT_FRAME_ONLY").ok();
+    let wanted = |id: &str| only.as_deref().is_none_or(|o| o == id);
     let mut cases: Vec<(&str, Mesh, Transfer<16>)> = Vec::new();
     let bunny = Mesh::bunny();
     let bvh = Bvh::new(&bunny);
-    match precompute::<16, _>(
-        &bunny,
-        &bvh,
-        &TransferOptions::shadowed().with_samples(256),
-        Control::default(),
-    ) {
-        Ok((t, _)) => cases.push(("bunny", bunny, t)),
-        Err(e) => eprintln!("bunny transfer failed: {e}"),
+    if wanted("bunny") {
+        match precompute::<16, _>(
+            &bunny,
+            &bvh,
+            &TransferOptions::shadowed().with_samples(256),
+            Control::default(),
+        ) {
+            Ok((t, _)) => cases.push(("bunny", bunny, t)),
+            Err(e) => eprintln!("bunny transfer failed: {e}"),
+        }
     }
     for (id, file) in [
         ("dragon_res2", "dragon_vrip_res2.ply.gz"),
         ("dragon_res1", "dragon_vrip_res1.ply.gz"),
     ] {
+        if !wanted(id) {
+            continue;
+        }
         let path = data_dir().join(file);
         if !path.exists() {
             eprintln!(

@@ -97,6 +97,7 @@
 //! ```
 
 mod output;
+mod relight;
 mod renderer;
 mod resolve;
 mod shade;

@@ -335,3 +335,74 @@ fn relight_and_resolve_after_render_equals_render() {
         .clone();
     assert!(again.data() == fresh.data(), "relit frame differs");
 }
+
+/// Bits of a radiance array, for exact comparison.
+fn bits(v: &[[f32; 3]]) -> Vec<[u32; 3]> {
+    v.iter().map(|c| c.map(f32::to_bits)).collect()
+}
+
+/// The renderer's (vectorised, chunked, parallel) relight equals
+/// `Transfer::exit_radiance_into` bit for bit: one and three channels, orders 2 and 3, with
+/// and without per-vertex albedo, for every thread count.
+#[test]
+fn relight_equals_exit_radiance_into_bit_for_bit() {
+    let plain = scenes::uv_sphere(90, 100); // > 8192 vertices: several chunks
+    let n = plain.vertex_count();
+    assert!(n > 8192, "{n} vertices");
+    let albedo: Vec<[f32; 3]> = (0..n)
+        .map(|i| {
+            let t = i as f32 / n as f32;
+            [t, 1.0 - t, 0.5 * t + 0.25]
+        })
+        .collect();
+    let tinted = plain.clone().with_albedo(albedo).unwrap();
+    let l = light();
+    for mesh in [&plain, &tinted] {
+        let t3 = du_transfer::<16>(mesh);
+        let t2 = du_transfer::<9>(mesh);
+        let rgb: Vec<ShRgb<16>> = t3
+            .mono()
+            .unwrap()
+            .iter()
+            .map(|t| ShRgb::from_mono(t, [0.9, 0.7, 0.5]))
+            .collect();
+        let mut info = *t3.info();
+        info.kind = TransferKind::Interreflected;
+        info.bounces = 1;
+        let t_rgb = Transfer::from_parts(info, TransferData::Rgb(rgb)).unwrap();
+        let albedo = [0.8, 0.6, 0.9];
+        let light16 = l.scale_rgb(albedo);
+        let light9: ShRgb<9> = light16.truncate();
+        let want3 = t3.exit_radiance(&light16, mesh.albedo()).unwrap();
+        let want2 = t2.exit_radiance(&light9, mesh.albedo()).unwrap();
+        let want_rgb = t_rgb.exit_radiance(&light16, mesh.albedo()).unwrap();
+        for threads in [1, 2, 3, 0] {
+            let mut o = RenderOptions::framing(mesh, 32, 24).unwrap();
+            o.threads = threads;
+            let mut r = Renderer::new(o).unwrap();
+            for (transfer, want, what) in [
+                (SceneTransfer::Order3(&t3), &want3, "order 3"),
+                (SceneTransfer::Order2(&t2), &want2, "order 2"),
+                (SceneTransfer::Order3(&t_rgb), &want_rgb, "rgb order 3"),
+            ] {
+                let scene = Scene {
+                    mesh,
+                    transfer,
+                    light: &l,
+                    albedo,
+                };
+                r.relight(&scene).unwrap();
+                let got = r.vertex_radiance();
+                let first = bits(got).iter().zip(bits(want)).position(|(a, b)| *a != b);
+                assert!(
+                    first.is_none() && got.len() == want.len(),
+                    "{what}, threads {threads}, albedo {}: first difference at vertex \
+                     {first:?}: {:?} vs {:?}",
+                    mesh.albedo().is_some(),
+                    first.map(|i| got[i]),
+                    first.map(|i| want[i]),
+                );
+            }
+        }
+    }
+}

@@ -44,40 +44,52 @@ pub(crate) fn guard(vp: Viewport) -> f64 {
 pub(crate) fn prepare(vp: Viewport, positions: &[[f32; 4]], out: &mut Vec<PVert>) {
     let g = guard(vp);
     out.clear();
-    out.extend(positions.iter().map(|p| {
-        if !p.iter().all(|c| c.is_finite()) {
-            return PVert {
-                code: BAD,
-                ..PVert::default()
-            };
-        }
-        let p = [
-            f64::from(p[0]),
-            f64::from(p[1]),
-            f64::from(p[2]),
-            f64::from(p[3]),
-        ];
-        let mut code = 0u8;
-        for k in 0..6 {
-            // Branch-free (which planes a vertex is outside of is data-dependent).
-            code |= u8::from(plane_dist(k, &p, g) < 0.0) << k;
-        }
-        if code != 0 {
-            return PVert {
-                code,
-                ..PVert::default()
-            };
-        }
-        let s = to_screen(vp, &p);
-        PVert {
-            // |x|, |y| ≤ 2^28 after the clamp of `to_screen`.
-            x: s.x as i32,
-            y: s.y as i32,
-            z: s.z as f32,
-            iw: s.iw,
-            code: 0,
-        }
-    }));
+    out.extend(positions.iter().map(|p| project(vp, g, p)));
+}
+
+/// [`prepare`] into a slice: `out[i]` from `positions[i]` (as far as both reach).
+pub(crate) fn prepare_into(vp: Viewport, positions: &[[f32; 4]], out: &mut [PVert]) {
+    let g = guard(vp);
+    for (o, p) in out.iter_mut().zip(positions) {
+        *o = project(vp, g, p);
+    }
+}
+
+/// One vertex of [`prepare`] (`g` the guard-band factor of `vp`).
+#[inline]
+fn project(vp: Viewport, g: f64, p: &[f32; 4]) -> PVert {
+    if !p.iter().all(|c| c.is_finite()) {
+        return PVert {
+            code: BAD,
+            ..PVert::default()
+        };
+    }
+    let p = [
+        f64::from(p[0]),
+        f64::from(p[1]),
+        f64::from(p[2]),
+        f64::from(p[3]),
+    ];
+    let mut code = 0u8;
+    for k in 0..6 {
+        // Branch-free (which planes a vertex is outside of is data-dependent).
+        code |= u8::from(plane_dist(k, &p, g) < 0.0) << k;
+    }
+    if code != 0 {
+        return PVert {
+            code,
+            ..PVert::default()
+        };
+    }
+    let s = to_screen(vp, &p);
+    PVert {
+        // |x|, |y| ≤ 2^28 after the clamp of `to_screen`.
+        x: s.x as i32,
+        y: s.y as i32,
+        z: s.z as f32,
+        iw: s.iw,
+        code: 0,
+    }
 }
 
 /// A screen-space vertex: fixed-point position, depth and 1/w.

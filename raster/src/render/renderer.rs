@@ -1,6 +1,7 @@
 //! The [`Renderer`]'s three phases, and the helpers that run them in bands.
 
 use super::output::Display;
+use super::relight::{Par as ChunkPar, RELIGHT_CHUNK, exit_radiance_chunk, for_chunks};
 use super::resolve::{Resolve, VisView, background_pixels};
 use super::shade::{PixelMono, PixelRgb, Shader};
 use super::{
@@ -8,13 +9,24 @@ use super::{
     key,
 };
 use crate::Vec3;
-use crate::raster::pipeline::{self, Pipe};
+use crate::raster::pipeline::{self, PVert, Pipe};
 use crate::raster::{Mat4, RasterError, RasterStats, Rect, Viewport, VisibilityBuffer};
 use crate::transfer::Transfer;
 use alloc::vec::Vec;
 use shlight_core::ShRgb;
 use shlight_core::irradiance::IrradianceMatrix;
 use tiny_skia::Pixmap;
+
+/// The renderer's pool argument of [`par_of`].
+macro_rules! pool {
+    ($r:expr) => {{
+        #[cfg(feature = "parallel")]
+        let p = $r.pool.as_ref();
+        #[cfg(not(feature = "parallel"))]
+        let p = ();
+        p
+    }};
+}
 
 fn finite3(c: &[f32; 3]) -> bool {
     c.iter().all(|v| v.is_finite())
@@ -192,6 +204,7 @@ impl Renderer {
         } else if matches!(shading, Shading::Vertex | Shading::Pixel) {
             return Err(RenderError::MissingTransfer(shading));
         }
+        let par = par_of(pool!(self), self.options.threads);
         let f = &mut self.frame;
         f.env = *scene.light;
         f.light16 = scene.light.scale_rgb(scene.albedo);
@@ -199,21 +212,30 @@ impl Renderer {
         f.irradiance = IrradianceMatrix::from_sh_rgb(&f.light16);
         match shading {
             Shading::Vertex => {
-                f.radiance.resize(mesh.vertex_count(), [0.0; 3]);
-                let r = match scene.transfer {
+                let n = mesh.vertex_count();
+                f.radiance.resize(n, [0.0; 3]);
+                let albedo = mesh.albedo();
+                // The transfer's length was checked above; the albedo comes from the mesh.
+                if albedo.is_some_and(|a| a.len() != n) {
+                    return Err(RenderError::TransferVertices {
+                        mesh: n,
+                        transfer: albedo.map_or(0, <[_]>::len),
+                    });
+                }
+                let (l9, l16) = (&f.light9, &f.light16);
+                match scene.transfer {
                     SceneTransfer::Order2(t) => {
-                        t.exit_radiance_into(&f.light9, mesh.albedo(), &mut f.radiance)
+                        for_chunks(par, &mut f.radiance, RELIGHT_CHUNK, |first, out| {
+                            exit_radiance_chunk(t, l9, albedo, first, out);
+                        });
                     }
                     SceneTransfer::Order3(t) => {
-                        t.exit_radiance_into(&f.light16, mesh.albedo(), &mut f.radiance)
+                        for_chunks(par, &mut f.radiance, RELIGHT_CHUNK, |first, out| {
+                            exit_radiance_chunk(t, l16, albedo, first, out);
+                        });
                     }
-                    SceneTransfer::None => Ok(()),
-                };
-                // The lengths were checked above; the albedo comes from the same mesh.
-                r.map_err(|_| RenderError::TransferVertices {
-                    mesh: mesh.vertex_count(),
-                    transfer: f.radiance.len(),
-                })?;
+                    SceneTransfer::None => {}
+                }
             }
             Shading::Irradiance | Shading::Normals => {
                 let m = &self.normal_matrix;
@@ -333,13 +355,25 @@ impl Renderer {
         Ok(stats)
     }
 
-    /// Clip-space positions and projected vertices of `mesh`.
+    /// Clip-space positions and projected vertices of `mesh` (in parallel chunks).
     pub(super) fn vertex_stage(&mut self, mesh: &crate::Mesh) {
         let m = self.mvp;
-        self.clip.clear();
-        self.clip
-            .extend(mesh.positions().iter().map(|&p| m.transform_point(p)));
-        pipeline::prepare(self.vis.viewport(), &self.clip, &mut self.verts);
+        let par = par_of(pool!(self), self.options.threads);
+        let n = mesh.vertex_count();
+        let positions = mesh.positions();
+        self.clip.resize(n, [0.0; 4]);
+        for_chunks(par, &mut self.clip, VERTEX_CHUNK, |first, out| {
+            let src = positions.get(first..).unwrap_or(&[]);
+            for (o, &p) in out.iter_mut().zip(src) {
+                *o = m.transform_point(p);
+            }
+        });
+        self.verts.resize(n, PVert::default());
+        let vp = self.vis.viewport();
+        let clip = &self.clip;
+        for_chunks(par, &mut self.verts, VERTEX_CHUNK, |first, out| {
+            pipeline::prepare_into(vp, clip.get(first..).unwrap_or(&[]), out);
+        });
     }
 
     /// The counts of the last [`Renderer::rasterize`].
@@ -521,6 +555,29 @@ impl Renderer {
         }
     }
 }
+
+/// The threads of `pool` / `threads` (as [`Renderer::bands`]), borrowing only the pool.
+#[cfg(feature = "parallel")]
+fn par_of(pool: Option<&rayon::ThreadPool>, threads: usize) -> ChunkPar<'_> {
+    let threads = match (pool, threads) {
+        (Some(p), _) => p.current_num_threads().max(1),
+        (None, 0) => rayon::current_num_threads().max(1),
+        _ => 1,
+    };
+    ChunkPar { threads, pool }
+}
+
+/// The threads of a renderer without `parallel`: one.
+#[cfg(not(feature = "parallel"))]
+fn par_of<'p>(_pool: (), _threads: usize) -> ChunkPar<'p> {
+    ChunkPar {
+        threads: 1,
+        pool: core::marker::PhantomData,
+    }
+}
+
+/// Vertices per parallel job of the vertex stage.
+const VERTEX_CHUNK: usize = 8192;
 
 /// Row chunks per thread of a parallel resolve.
 const RESOLVE_CHUNKS_PER_THREAD: usize = 8;
