@@ -429,6 +429,9 @@ pub struct Renderer {
     grid: Option<crate::raster::pipeline::TileGrid>,
     /// Per chunk of triangles and tile, the triangles that may cover the tile.
     bins: Vec<Vec<u32>>,
+    /// Per tile: the pixmap holds exactly the plain background there (written by the tiled
+    /// resolve; cleared by every other write).
+    bg_tiles: Vec<bool>,
     /// Samples the last rasterization may have covered (the rest of the depth is 1).
     dirty: Rect,
     /// `(mesh address, transfer address)` whose hashes were checked equal.

@@ -406,3 +406,68 @@ fn relight_equals_exit_radiance_into_bit_for_bit() {
         }
     }
 }
+
+/// Tiles that keep the plain background from one tiled frame to the next are not written
+/// again: interleaving frames of different meshes, tiled and phased, still gives each frame
+/// exactly as a fresh renderer draws it.
+#[test]
+fn frames_in_any_order_equal_fresh_ones() {
+    let bunny = Mesh::bunny();
+    let sphere = scenes::uv_sphere(12, 24);
+    let (tb, ts) = (du_transfer::<16>(&bunny), du_transfer::<16>(&sphere));
+    let l = light();
+    let scene = |mesh, t| Scene {
+        mesh,
+        transfer: SceneTransfer::Order3(t),
+        light: &l,
+        albedo: [0.8; 3],
+    };
+    for (ssaa, threads, bg) in [
+        (1, 1, Background::Color([0.2, 0.1, 0.05])),
+        (
+            2,
+            2,
+            Background::Gradient {
+                top: [0.5; 3],
+                bottom: [0.0, 0.1, 0.3],
+            },
+        ),
+        (1, 3, Background::Environment),
+    ] {
+        let mut o = RenderOptions::framing(&bunny, 333, 201).unwrap();
+        o.ssaa = ssaa;
+        o.threads = threads;
+        o.background = bg;
+        let fresh = |s: &Scene<'_>| Renderer::new(o).unwrap().render(s).unwrap().clone();
+        let (sb, ss) = (scene(&bunny, &tb), scene(&sphere, &ts));
+        let (want_b, want_s) = (fresh(&sb), fresh(&ss));
+        let mut r = Renderer::new(o).unwrap();
+        let what = format!("ssaa {ssaa} threads {threads} {bg:?}");
+        assert!(
+            r.render(&ss).unwrap().data() == want_s.data(),
+            "sphere 1: {what}"
+        );
+        assert!(
+            r.render(&sb).unwrap().data() == want_b.data(),
+            "bunny 1: {what}"
+        );
+        r.relight(&ss).unwrap();
+        r.rasterize(&ss).unwrap();
+        assert!(
+            r.resolve(&ss).unwrap().data() == want_s.data(),
+            "sphere phased: {what}"
+        );
+        assert!(
+            r.render(&sb).unwrap().data() == want_b.data(),
+            "bunny 2: {what}"
+        );
+        assert!(
+            r.render(&sb).unwrap().data() == want_b.data(),
+            "bunny 3: {what}"
+        );
+        assert!(
+            r.render(&ss).unwrap().data() == want_s.data(),
+            "sphere 2: {what}"
+        );
+    }
+}

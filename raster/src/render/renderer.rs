@@ -150,6 +150,7 @@ impl Renderer {
             binned: false,
             grid: None,
             bins: Vec::new(),
+            bg_tiles: Vec::new(),
             dirty: EMPTY_RECT,
             verified: None,
             #[cfg(feature = "parallel")]
@@ -422,6 +423,7 @@ impl Renderer {
         };
         let rows = band_rows(f.height, chunks, 1);
         let width = f.width as usize;
+        self.bg_tiles.fill(false);
         let pixels = self.pixmap.pixels_mut();
         let n = rows as usize * width;
         #[cfg(feature = "parallel")]

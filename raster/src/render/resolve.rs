@@ -11,10 +11,10 @@ use alloc::vec::Vec;
 use tiny_skia::{Pixmap, PremultipliedColorU8};
 
 /// An opaque pixel.
+#[inline(always)]
 pub(super) fn opaque(c: [u8; 3]) -> PremultipliedColorU8 {
-    // Alpha 255 admits every component.
-    PremultipliedColorU8::from_rgba(c[0], c[1], c[2], 255)
-        .unwrap_or(PremultipliedColorU8::TRANSPARENT)
+    // Premultiplying by alpha 255 keeps every component (and, inlined, costs nothing).
+    tiny_skia::ColorU8::from_rgba(c[0], c[1], c[2], 255).premultiply()
 }
 
 /// The background pixel (colour) and per-row gradient pixels.
