@@ -145,96 +145,97 @@ impl Renderer {
         // Tiles whose pixels hold exactly the plain background (the colour or gradient, which
         // are fixed for the renderer) from an earlier frame need not be written again.
         self.bg_tiles.resize(nt, false);
-        let strip =
-            move |ty: usize, out: &mut [tiny_skia::PremultipliedColorU8], plain: &mut [bool]| {
-                let mut buf: Option<TileBuffers> = None;
-                let empty = Resolve {
+        let strip = move |b: &mut TileBuffers,
+                          ty: usize,
+                          out: &mut [tiny_skia::PremultipliedColorU8],
+                          plain: &mut [bool]| {
+            let empty = Resolve {
+                f,
+                vis: VisView {
+                    depth: &[],
+                    tri: &[],
+                    bary: &[],
+                    stride: 0,
+                    sx0: 0,
+                    sy0: 0,
+                    covered: Rect {
+                        x0: 0,
+                        y0: 0,
+                        x1: 0,
+                        y1: 0,
+                    },
+                },
+                shader,
+                background,
+            };
+            let mut target = Target {
+                out,
+                stride: width,
+                y0: ty * strip_rows,
+            };
+            for tx in 0..grid.nx {
+                let t = ty * grid.nx as usize + tx as usize;
+                let sr = grid.rect(vp, tx, ty as u32);
+                let pr = Rect {
+                    x0: sr.x0 / s,
+                    y0: sr.y0 / s,
+                    x1: sr.x1 / s,
+                    y1: sr.y1 / s,
+                };
+                let mut lists: [&[u32]; MAX_CHUNKS] = [&[]; MAX_CHUNKS];
+                let mut any = false;
+                for (c, l) in lists.iter_mut().enumerate().take(chunks) {
+                    *l = bins.get(c * nt + t).map_or(&[], Vec::as_slice);
+                    any |= !l.is_empty();
+                }
+                let stride = (sr.x1 - sr.x0) as usize;
+                let n = stride * (sr.y1 - sr.y0) as usize;
+
+                let (Some(depth), Some(tri), Some(bary)) = (
+                    b.depth.get_mut(..n),
+                    b.tri.get_mut(..n),
+                    b.bary.get_mut(..n),
+                ) else {
+                    continue;
+                };
+                let was_plain = plain.get(tx as usize).copied().unwrap_or(false);
+                if !any && (was_plain || empty.empty(pr, &mut target)) {
+                    if let Some(p) = plain.get_mut(tx as usize) {
+                        *p = true;
+                    }
+                    continue;
+                }
+                if let Some(p) = plain.get_mut(tx as usize) {
+                    *p = false;
+                }
+                depth.fill(1.0);
+                if any {
+                    draw_visibility_tile(
+                        pipe,
+                        lists.get(..chunks).unwrap_or(&[]),
+                        sr,
+                        depth,
+                        tri,
+                        bary,
+                    );
+                }
+                let r = Resolve {
                     f,
                     vis: VisView {
-                        depth: &[],
-                        tri: &[],
-                        bary: &[],
-                        stride: 0,
-                        sx0: 0,
-                        sy0: 0,
-                        covered: Rect {
-                            x0: 0,
-                            y0: 0,
-                            x1: 0,
-                            y1: 0,
-                        },
+                        depth,
+                        tri,
+                        bary,
+                        stride,
+                        sx0: sr.x0 as usize,
+                        sy0: sr.y0 as usize,
+                        covered: pr,
                     },
                     shader,
                     background,
                 };
-                let mut target = Target {
-                    out,
-                    stride: width,
-                    y0: ty * strip_rows,
-                };
-                for tx in 0..grid.nx {
-                    let t = ty * grid.nx as usize + tx as usize;
-                    let sr = grid.rect(vp, tx, ty as u32);
-                    let pr = Rect {
-                        x0: sr.x0 / s,
-                        y0: sr.y0 / s,
-                        x1: sr.x1 / s,
-                        y1: sr.y1 / s,
-                    };
-                    let mut lists: [&[u32]; MAX_CHUNKS] = [&[]; MAX_CHUNKS];
-                    let mut any = false;
-                    for (c, l) in lists.iter_mut().enumerate().take(chunks) {
-                        *l = bins.get(c * nt + t).map_or(&[], Vec::as_slice);
-                        any |= !l.is_empty();
-                    }
-                    let stride = (sr.x1 - sr.x0) as usize;
-                    let n = stride * (sr.y1 - sr.y0) as usize;
-                    let b = buf.get_or_insert_with(TileBuffers::new);
-                    let (Some(depth), Some(tri), Some(bary)) = (
-                        b.depth.get_mut(..n),
-                        b.tri.get_mut(..n),
-                        b.bary.get_mut(..n),
-                    ) else {
-                        continue;
-                    };
-                    let was_plain = plain.get(tx as usize).copied().unwrap_or(false);
-                    if !any && (was_plain || empty.empty(pr, &mut target)) {
-                        if let Some(p) = plain.get_mut(tx as usize) {
-                            *p = true;
-                        }
-                        continue;
-                    }
-                    if let Some(p) = plain.get_mut(tx as usize) {
-                        *p = false;
-                    }
-                    depth.fill(1.0);
-                    if any {
-                        draw_visibility_tile(
-                            pipe,
-                            lists.get(..chunks).unwrap_or(&[]),
-                            sr,
-                            depth,
-                            tri,
-                            bary,
-                        );
-                    }
-                    let r = Resolve {
-                        f,
-                        vis: VisView {
-                            depth,
-                            tri,
-                            bary,
-                            stride,
-                            sx0: sr.x0 as usize,
-                            sy0: sr.y0 as usize,
-                            covered: pr,
-                        },
-                        shader,
-                        background,
-                    };
-                    r.pixels(pr, &mut target);
-                }
-            };
+                r.pixels(pr, &mut target);
+            }
+        };
         let bands = self.bands();
         let pixels = self.pixmap.pixels_mut();
         let plain = &mut self.bg_tiles;
@@ -249,31 +250,34 @@ impl Renderer {
                         .par_chunks_mut(n.max(1))
                         .zip(plain.par_chunks_mut(nx))
                         .enumerate()
-                        .for_each(|(ty, (out, p))| strip(ty, out, p));
+                        .for_each_init(TileBuffers::new, |b, (ty, (out, p))| strip(b, ty, out, p));
                 };
                 match &self.pool {
                     Some(p) => p.install(run),
                     None => run(),
                 }
             } else {
+                let mut b = TileBuffers::new();
                 for (ty, (out, p)) in pixels
                     .chunks_mut(n.max(1))
                     .zip(plain.chunks_mut(nx))
                     .enumerate()
                 {
-                    strip(ty, out, p);
+                    strip(&mut b, ty, out, p);
                 }
             }
         }
         #[cfg(not(feature = "parallel"))]
         let _ = bands;
         #[cfg(not(feature = "parallel"))]
+        let mut b = TileBuffers::new();
+        #[cfg(not(feature = "parallel"))]
         for (ty, (out, p)) in pixels
             .chunks_mut(n.max(1))
             .zip(plain.chunks_mut(nx))
             .enumerate()
         {
-            strip(ty, out, p);
+            strip(&mut b, ty, out, p);
         }
         Ok(&self.pixmap)
     }
