@@ -59,8 +59,9 @@ pub struct SrgbEncoder {
     thresholds: Box<[f32; 257]>,
     /// Code at `j / 4096`, `j = 0..=4096`.
     guess: Box<[u8; BUCKETS + 1]>,
-    /// `thresholds[guess[j] + 1]`: the one threshold bucket `j` may hold (or `+∞`).
-    next: Box<[f32; BUCKETS + 1]>,
+    /// Per bucket `j`, `(thresholds[guess[j] + 1], guess[j])`: the one threshold the bucket
+    /// may hold (or `+∞`) and its guess, side by side for the chunked encoder.
+    next: Box<[(f32, u32); BUCKETS + 1]>,
 }
 
 impl Default for SrgbEncoder {
@@ -93,9 +94,10 @@ impl SrgbEncoder {
         for (j, g) in guess.iter_mut().enumerate() {
             *g = srgb_u8_reference(j as f32 / BUCKETS as f32);
         }
-        let mut next = Box::new([f32::INFINITY; BUCKETS + 1]);
+        let mut next = Box::new([(f32::INFINITY, 0u32); BUCKETS + 1]);
         for (n, &g) in next.iter_mut().zip(guess.iter()) {
-            *n = t.get(usize::from(g) + 1).copied().unwrap_or(f32::INFINITY);
+            let th = t.get(usize::from(g) + 1).copied().unwrap_or(f32::INFINITY);
+            *n = (th, u32::from(g));
         }
         Self {
             thresholds: t,
@@ -143,8 +145,9 @@ impl SrgbEncoder {
             *j = n.wrapping_sub(u32::from(r - MAGIC > t));
         }
         for ((o, &x), &j) in out.iter_mut().zip(v).zip(&j) {
-            let k = (j as usize).min(BUCKETS);
-            *o = self.guess[k].saturating_add(u8::from(x >= self.next[k]));
+            let (th, g) = self.next[(j as usize).min(BUCKETS)];
+            // `g + 1 ≤ 255` wherever `x ≥ th` can hold: the guess 255 has `th = +∞`.
+            *o = (g + u32::from(x >= th)) as u8;
         }
     }
 
