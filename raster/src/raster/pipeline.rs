@@ -512,7 +512,8 @@ impl Pipe<'_> {
         }
         // Order so that the interior has positive edge functions; `perm[k]` is the fan corner
         // of ordered vertex k.
-        let (vs, perm) = if area > 0 {
+        let swap = area > 0;
+        let (vs, perm) = if swap {
             ([v0, v2, v1], [0usize, 2, 1])
         } else {
             ([v0, v1, v2], [0usize, 1, 2])
@@ -561,14 +562,22 @@ impl Pipe<'_> {
             if narrow {
                 lo = col1 + 1;
                 hi = col0 - 1;
-                // Branch-free: tiny triangles make these tests unpredictable.
+                // Branch-free: tiny triangles make these tests unpredictable. The edge
+                // functions are stepped exactly (integers) from the first column.
+                let xs = col0 * SUB + half;
+                let mut e = [
+                    ea[0] * xs + k_at[0],
+                    ea[1] * xs + k_at[1],
+                    ea[2] * xs + k_at[2],
+                ];
+                let st = [ea[0] * SUB, ea[1] * SUB, ea[2] * SUB];
                 for px in col0..=col1 {
-                    let xs = px * SUB + half;
-                    let inside = (ea[0] * xs + k_at[0] >= bias[0])
-                        & (ea[1] * xs + k_at[1] >= bias[1])
-                        & (ea[2] * xs + k_at[2] >= bias[2]);
+                    let inside = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2]);
                     lo = if inside { lo.min(px) } else { lo };
                     hi = if inside { px } else { hi };
+                    e[0] += st[0];
+                    e[1] += st[1];
+                    e[2] += st[2];
                 }
             } else {
                 for k in 0..3 {
@@ -594,6 +603,7 @@ impl Pipe<'_> {
             let mut e1i = ea[1] * xs + k_at[1];
             let y = py as u32;
             let row = (y - band.y0) as usize * stride;
+            let mut depth = band.depth.as_deref_mut();
             for px in lo..=hi {
                 let e0 = e0i as f32 * inv_area;
                 let e1 = e1i as f32 * inv_area;
@@ -603,7 +613,7 @@ impl Pipe<'_> {
                 let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
                 let x = px as u32;
                 let i = row.wrapping_add((x as usize).wrapping_sub(bx0));
-                if let Some(d) = band.depth.as_deref_mut() {
+                if let Some(d) = depth.as_deref_mut() {
                     let Some(slot) = d.get_mut(i) else { continue };
                     if zf >= *slot {
                         continue;
@@ -613,22 +623,21 @@ impl Pipe<'_> {
                 let p = [e0 * r[0], e1 * r[1], e2 * r[2]];
                 let q = 1.0 / (p[0] + p[1] + p[2]);
                 let beta = [p[0] * q, p[1] * q, p[2] * q];
-                let mut b = [0.0f32; 3];
-                match t.corners {
-                    None => {
-                        for k in 0..3 {
-                            b[perm[k]] = beta[k];
-                        }
-                    }
+                let b = match t.corners {
+                    // `b[perm[k]] = beta[k]`.
+                    None if swap => [beta[0], beta[2], beta[1]],
+                    None => beta,
                     Some(c) => {
+                        let mut b = [0.0f32; 3];
                         for k in 0..3 {
                             let ck = c[perm[k]];
                             for j in 0..3 {
                                 b[j] += beta[k] * ck[j] as f32;
                             }
                         }
+                        b
                     }
-                }
+                };
                 emit.emit(i, x, y, id, zf, b);
             }
         }
