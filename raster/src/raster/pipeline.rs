@@ -188,7 +188,7 @@ enum Class {
     /// Inside every plane and kept: its screen vertices and the pixels of the rectangle asked
     /// for whose centre lies in its bounding box (`(row0, row1, col0, col1)`, empty when
     /// `row0 > row1` or `col0 > col1`).
-    Inside([SVert; 3], (i64, i64, i64, i64)),
+    Inside([SVert; 3], i64, (i64, i64, i64, i64)),
     /// Crosses the clip planes of this mask.
     Clipped(u8),
 }
@@ -284,7 +284,7 @@ impl Pipe<'_> {
             z: f64::from(p.z),
             iw: p.iw,
         };
-        Class::Inside([sv(a), sv(b), sv(c)], centre_box(rect, xs, ys))
+        Class::Inside([sv(a), sv(b), sv(c)], area, centre_box(rect, xs, ys))
     }
 
     /// Rasterize every triangle into `band`.
@@ -296,11 +296,11 @@ impl Pipe<'_> {
                 Class::Skipped => stats.skipped += 1,
                 Class::Outside => stats.outside += 1,
                 Class::Culled => stats.culled += 1,
-                Class::Inside(v, (row0, row1, col0, col1)) => {
+                Class::Inside(v, area, bx) => {
                     stats.drawn += 1;
-                    if row0 <= row1 && col0 <= col1 {
-                        // Area and culling were checked: `raster` draws it.
-                        self.raster(&Tri { v, corners: None }, id, band, emit);
+                    if bx.0 <= bx.1 && bx.2 <= bx.3 {
+                        // Area and culling were checked: what `raster` would do next.
+                        self.scan(&Tri { v, corners: None }, area, bx, id, band, emit);
                     }
                 }
                 Class::Clipped(mask) => {
@@ -355,7 +355,7 @@ impl Pipe<'_> {
                 Class::Skipped => stats.skipped += 1,
                 Class::Outside => stats.outside += 1,
                 Class::Culled => stats.culled += 1,
-                Class::Inside(_, (row0, row1, col0, col1)) => {
+                Class::Inside(_, _, (row0, row1, col0, col1)) => {
                     stats.drawn += 1;
                     if row0 > row1 || col0 > col1 {
                         continue;
@@ -402,8 +402,8 @@ impl Pipe<'_> {
                 continue;
             };
             match self.classify(tri, band.rect) {
-                Class::Inside(v, (row0, row1, col0, col1)) if row0 <= row1 && col0 <= col1 => {
-                    self.raster(&Tri { v, corners: None }, id, band, emit);
+                Class::Inside(v, area, bx) if bx.0 <= bx.1 && bx.2 <= bx.3 => {
+                    self.scan(&Tri { v, corners: None }, area, bx, id, band, emit);
                 }
                 Class::Clipped(mask) => {
                     self.clip(tri, mask, id, band, emit);
@@ -504,12 +504,26 @@ impl Pipe<'_> {
             Cull::Front if front => return false,
             _ => {}
         }
-        let half = SUB / 2;
-        let (row0, row1, col0, col1) =
-            centre_box(band.rect, [v0.x, v1.x, v2.x], [v0.y, v1.y, v2.y]);
-        if row0 > row1 || col0 > col1 {
-            return true;
+        let bx = centre_box(band.rect, [v0.x, v1.x, v2.x], [v0.y, v1.y, v2.y]);
+        if bx.0 <= bx.1 && bx.2 <= bx.3 {
+            self.scan(t, area, bx, id, band, emit);
         }
+        true
+    }
+
+    /// The scanline loop of [`Pipe::raster`] for a kept triangle of signed `area` whose
+    /// pixel-centre box in the band, `(row0, row1, col0, col1)`, is not empty.
+    fn scan<E: Emit + ?Sized>(
+        &self,
+        t: &Tri<'_>,
+        area: i64,
+        (row0, row1, col0, col1): (i64, i64, i64, i64),
+        id: u32,
+        band: &mut Band<'_>,
+        emit: &mut E,
+    ) {
+        let [v0, v1, v2] = &t.v;
+        let half = SUB / 2;
         // Order so that the interior has positive edge functions; `perm[k]` is the fan corner
         // of ordered vertex k.
         let swap = area > 0;
@@ -641,7 +655,6 @@ impl Pipe<'_> {
                 emit.emit(i, x, y, id, zf, b);
             }
         }
-        true
     }
 }
 
