@@ -52,7 +52,12 @@
 //! a vertical gradient drawn with tiny-skia's `LinearGradient` between the display values of
 //! its two colours — so it is interpolated in display (sRGB-coded) space, and a partly covered
 //! pixel mixes the tone-mapped object with the decoded gradient by coverage; or the
-//! environment, the light's SH reconstruction along each sample's world view ray.
+//! environment, the light's SH reconstruction along a world view ray: each uncovered
+//! sample's ray in a partly covered pixel, and the pixel centre's ray in a pixel no sample
+//! covers (evaluated once there, not `ssaa²` times: with supersampling such a pixel shows the
+//! environment at its centre rather than the box average over its samples, which differ by a
+//! second-order term in the pixel's angular size; without supersampling the two are the
+//! same).
 //!
 //! [`Renderer::render`] runs phases 2 and 3 fused, tile by tile (see there): the same pixmap
 //! and counts, without the full-size visibility buffer.
@@ -159,7 +164,8 @@ pub enum Background {
         /// Colour at the bottom edge.
         bottom: [f32; 3],
     },
-    /// The light itself, seen through each sample.
+    /// The light itself, seen through each uncovered sample (through the pixel centre when
+    /// nothing covers the pixel; see the [module docs](self#output)).
     #[default]
     Environment,
 }

@@ -183,7 +183,16 @@ fn pixel_shading_equals_vertex_shading_without_albedo() {
 
 /// Supersampled linear output vs the box average of a full-size render, relative.
 const SSAA_TOL: f32 = 1e-6;
+/// Largest difference, relative to the brightest pixel, between a supersampled frame with the
+/// environment background and the box average of the finer grid: a pixel no sample covers
+/// shows the environment at its centre instead of the mean over its samples. For an order-3
+/// reconstruction (second derivatives on the sphere at most `l(l+1) = 12` times its largest
+/// value) over a pixel of half-width `h` the two differ by about `12·h²/6`; at 40 × 30 and a
+/// 40° field of view `h ≈ 0.0087` rad, giving `1.5e-4`; the tolerance leaves a factor 6.
+const ENV_CENTRE_TOL: f32 = 1e-3;
 
+/// Supersampling is the box average of the finer grid (exactly but for rounding; with the
+/// environment background up to the centre evaluation of uncovered pixels).
 #[test]
 fn supersampling_is_the_box_average_of_the_finer_grid() {
     let mesh = Mesh::bunny();
@@ -207,6 +216,7 @@ fn supersampling_is_the_box_average_of_the_finer_grid() {
             assert_eq!(fo.camera, o.camera, "same framing");
             let fine = linear(&mut Renderer::new(fo).unwrap(), &scene);
             let mut worst = 0.0f32;
+            let (mut worst_abs, mut brightest) = (0.0f32, 0.0f32);
             for y in 0..h {
                 for x in 0..w {
                     let mut acc = [0.0f32; 3];
@@ -222,13 +232,24 @@ fn supersampling_is_the_box_average_of_the_finer_grid() {
                     for c in 0..3 {
                         let want = acc[c] / (s * s) as f32;
                         worst = worst.max((got[c] - want).abs() / want.abs().max(1e-3));
+                        worst_abs = worst_abs.max((got[c] - want).abs());
+                        brightest = brightest.max(want.abs());
                     }
                 }
             }
-            assert!(
-                worst <= SSAA_TOL,
-                "ssaa {s} {bg:?}: relative difference {worst}"
-            );
+            if bg == Background::Environment {
+                let rel = worst_abs / brightest;
+                assert!(
+                    rel <= ENV_CENTRE_TOL,
+                    "ssaa {s} {bg:?}: difference {worst_abs} = {rel} of the brightest pixel \
+                     (tolerance {ENV_CENTRE_TOL})"
+                );
+            } else {
+                assert!(
+                    worst <= SSAA_TOL,
+                    "ssaa {s} {bg:?}: relative difference {worst}"
+                );
+            }
         }
     }
 }

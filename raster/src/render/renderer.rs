@@ -456,8 +456,9 @@ impl Renderer {
     /// Phase 3 without display encoding: the box-filtered **linear** value of every output
     /// pixel into `out` (row-major, resized to `width · height`), before exposure and tone map
     /// — radiance for the lit modes (the debug views give their display values). Uncovered
-    /// samples count with the background's radiance: the colour; the environment; for a
-    /// gradient, `top` and `bottom` interpolated linearly by the pixel centre's row. Useful for
+    /// samples count with the background's radiance: the colour; the environment (along the
+    /// pixel centre's ray for a pixel no sample covers, see the
+    /// [module docs](super#output)); for a gradient, `top` and `bottom` interpolated linearly by the pixel centre's row. Useful for
     /// HDR output and tests: the pixmap of [`Renderer::resolve`] is exactly the tone map and
     /// encoding of these values for the colour and environment backgrounds.
     ///

@@ -117,8 +117,10 @@ pub(super) struct Resolve<'a> {
     pub(super) background: Background,
 }
 
-/// The samples of one pixel: the sum of the covered samples' values, their count, and the sum
-/// of the environment radiance of the uncovered ones (environment background only).
+/// The samples of one pixel: the sum of the covered samples' values, their count, and the
+/// environment's share of the pixel (environment background only): the sum of its radiance
+/// along the uncovered samples' rays when some sample is covered, `n` times its radiance
+/// along the pixel centre's ray when none is (`n` samples per pixel).
 struct Samples {
     sum: [f32; 3],
     k: u32,
@@ -153,6 +155,17 @@ impl Resolve<'_> {
         d.try_normalize().unwrap_or(f.rays.f)
     }
 
+    /// World view direction through the centre of output pixel `(x, y)` (with one sample
+    /// per pixel the same as [`Resolve::ray`] of that sample).
+    #[inline]
+    fn centre_ray(&self, x: usize, y: usize) -> Vec3 {
+        let f = self.f;
+        let nx = (2.0 * (x as f32 + 0.5) / f.width as f32 - 1.0) * f.rays.ix;
+        let ny = (1.0 - 2.0 * (y as f32 + 0.5) / f.height as f32) * f.rays.iy;
+        let d = f.rays.s * nx + f.rays.u * ny + f.rays.f;
+        d.try_normalize().unwrap_or(f.rays.f)
+    }
+
     #[inline]
     fn samples(&self, x: usize, y: usize) -> Samples {
         let f = self.f;
@@ -163,6 +176,8 @@ impl Resolve<'_> {
             k: 0,
             env: [0.0; 3],
         };
+        // Bit `sy·s + sx` set: sample uncovered (s ≤ 4: at most 16 bits).
+        let mut uncovered = 0u32;
         for sy in 0..s {
             let base = v.index(x * s, y * s + sy);
             for sx in 0..s {
@@ -176,10 +191,26 @@ impl Resolve<'_> {
                         *o += c;
                     }
                     out.k += 1;
-                } else if matches!(self.background, Background::Environment) {
-                    let e = f.env.eval(self.ray(x * s + sx, y * s + sy));
-                    for (o, e) in out.env.iter_mut().zip(e) {
-                        *o += e;
+                } else {
+                    uncovered |= 1 << (sy * s + sx);
+                }
+            }
+        }
+        if matches!(self.background, Background::Environment) && uncovered != 0 {
+            if out.k == 0 {
+                // Nothing covered: the environment once, at the pixel centre (`n·e / n` is
+                // exactly `e`: `n` is a power of two).
+                let n = (s * s) as f32;
+                out.env = f.env.eval(self.centre_ray(x, y)).map(|e| e * n);
+            } else {
+                for sy in 0..s {
+                    for sx in 0..s {
+                        if uncovered & (1 << (sy * s + sx)) != 0 {
+                            let e = f.env.eval(self.ray(x * s + sx, y * s + sy));
+                            for (o, e) in out.env.iter_mut().zip(e) {
+                                *o += e;
+                            }
+                        }
                     }
                 }
             }
@@ -189,8 +220,9 @@ impl Resolve<'_> {
 
     /// The box-filtered linear value of pixel `(x, y)`: covered samples' values (radiance, or
     /// display values for the debug views) and the background's radiance for the others
-    /// (the colour; the environment; for a gradient its linear-radiance analogue, `top` and
-    /// `bottom` interpolated by the pixel centre's row).
+    /// (the colour; the environment along each uncovered sample's ray, or along the pixel
+    /// centre's ray when no sample is covered; for a gradient its linear-radiance analogue,
+    /// `top` and `bottom` interpolated by the pixel centre's row).
     pub(super) fn linear(&self, x: usize, y: usize) -> [f32; 3] {
         let f = self.f;
         let p = self.samples(x, y);
