@@ -21,6 +21,7 @@ pub(super) const TILE_W: u32 = 128;
 pub(super) const TILE_H: u32 = 32;
 
 /// `a + b`, count by count.
+#[cfg(feature = "parallel")]
 pub(super) fn add_stats(a: RasterStats, b: RasterStats) -> RasterStats {
     RasterStats {
         drawn: a.drawn + b.drawn,
