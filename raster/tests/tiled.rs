@@ -5,6 +5,7 @@
 //! coplanar duplicates, triangles crossing the near plane, triangles too small to survive
 //! snapping, vertices that overflow to ∞ in clip space).
 
+mod common;
 #[path = "common/scenes.rs"]
 mod scenes;
 
@@ -469,5 +470,32 @@ fn frames_in_any_order_equal_fresh_ones() {
             r.render(&ss).unwrap().data() == want_s.data(),
             "sphere 2: {what}"
         );
+    }
+}
+
+/// The frames of the benchmark (1920×1080, framing, per-vertex shading) on the real dragons:
+/// tiled equals phased, bit for bit, with the same counts, for 1 and 2 threads.
+#[test]
+#[ignore = "needs ../shared/data"]
+fn dragons_at_1080p_tiled_equal_phased() {
+    for file in ["dragon_vrip_res2.ply.gz", "dragon_vrip_res1.ply.gz"] {
+        let path = common::data_dir().join(file);
+        let mesh = shlight_raster::load::load(&path, &Default::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .mesh;
+        let case = Case {
+            name: file,
+            mesh,
+            camera: None,
+        };
+        let t3 = du_transfer::<16>(&case.mesh);
+        let t2 = du_transfer::<9>(&case.mesh);
+        for threads in [1, 2] {
+            let mut o = options(&case, 1920, 1080);
+            o.background = Background::Color([0.05, 0.06, 0.08]);
+            o.threads = threads;
+            let st = check(&case, o, &t3, &t2, false);
+            assert!(st.drawn > 50_000, "{file}: {st:?}");
+        }
     }
 }
