@@ -60,8 +60,9 @@ pub struct SrgbEncoder {
     /// Code at `j / 4096`, `j = 0..=4096`.
     guess: Box<[u8; BUCKETS + 1]>,
     /// Per bucket `j`, `(thresholds[guess[j] + 1], guess[j])`: the one threshold the bucket
-    /// may hold (or `+∞`) and its guess, side by side for the chunked encoder.
-    next: Box<[(f32, u32); BUCKETS + 1]>,
+    /// may hold (or `+∞`) and its guess, side by side for the chunked encoder; `(+∞, 255)`
+    /// past `j = 4096` (so that the chunked encoder indexes it with a mask, not a clamp).
+    next: Box<[(f32, u32); 2 * BUCKETS]>,
 }
 
 impl Default for SrgbEncoder {
@@ -94,7 +95,7 @@ impl SrgbEncoder {
         for (j, g) in guess.iter_mut().enumerate() {
             *g = srgb_u8_reference(j as f32 / BUCKETS as f32);
         }
-        let mut next = Box::new([(f32::INFINITY, 0u32); BUCKETS + 1]);
+        let mut next = Box::new([(f32::INFINITY, 255u32); 2 * BUCKETS]);
         for (n, &g) in next.iter_mut().zip(guess.iter()) {
             let th = t.get(usize::from(g) + 1).copied().unwrap_or(f32::INFINITY);
             *n = (th, u32::from(g));
@@ -129,8 +130,8 @@ impl SrgbEncoder {
     /// [`SrgbEncoder::encode`] of every value of `v`, each already in `[0, 1]` (a tone
     /// map's output), without the range checks: the same codes there (`0` at `0`, whose
     /// bucket's guess is 0 and the first threshold positive; `255` at `1`, whose guess is 255
-    /// and the next threshold `+∞`). Outside `[0, 1]` the index is clamped, never out of
-    /// bounds (and NaN gives 0).
+    /// and the next threshold `+∞`). Outside `[0, 1]` the codes are unspecified (the index is
+    /// masked, never out of bounds).
     #[inline]
     pub(crate) fn encode_chunk(&self, v: &[f32; CHUNK], out: &mut [u8; CHUNK]) {
         // The bucket ⌊x·4096⌋ (x·4096 is exact, a power of two) without a float → int
@@ -145,7 +146,7 @@ impl SrgbEncoder {
             *j = n.wrapping_sub(u32::from(r - MAGIC > t));
         }
         for ((o, &x), &j) in out.iter_mut().zip(v).zip(&j) {
-            let (th, g) = self.next[(j as usize).min(BUCKETS)];
+            let (th, g) = self.next[j as usize & (2 * BUCKETS - 1)];
             // `g + 1 ≤ 255` wherever `x ≥ th` can hold: the guess 255 has `th = +∞`.
             *o = (g + u32::from(x >= th)) as u8;
         }
