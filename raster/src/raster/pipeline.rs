@@ -193,23 +193,30 @@ enum Class {
     Clipped(u8),
 }
 
-/// A screen-tile grid over the viewport: tiles of `tw × th` pixels, `nx × ny` of them, tile
-/// `(tx, ty)` at index `ty·nx + tx`.
+/// A screen-tile grid over the viewport: tiles of `tw × th` pixels (powers of two, so that
+/// binning shifts instead of dividing), `nx × ny` of them, tile `(tx, ty)` at index
+/// `ty·nx + tx`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TileGrid {
     pub(crate) tw: u32,
     pub(crate) th: u32,
+    /// `log2 tw`, `log2 th`.
+    sw: u32,
+    sh: u32,
     pub(crate) nx: u32,
     pub(crate) ny: u32,
 }
 
 impl TileGrid {
-    /// Tiles of `tw × th` (both ≥ 1) covering `vp`.
-    pub(crate) fn new(vp: Viewport, tw: u32, th: u32) -> Self {
-        let (tw, th) = (tw.max(1), th.max(1));
+    /// Tiles of `2^sw × 2^sh` pixels (each shift at most 15) covering `vp`.
+    pub(crate) fn new(vp: Viewport, sw: u32, sh: u32) -> Self {
+        let (sw, sh) = (sw.min(15), sh.min(15));
+        let (tw, th) = (1u32 << sw, 1u32 << sh);
         Self {
             tw,
             th,
+            sw,
+            sh,
             nx: vp.width.div_ceil(tw),
             ny: vp.height.div_ceil(th),
         }
@@ -336,7 +343,7 @@ impl Pipe<'_> {
             y1: self.vp.height,
         };
         let nx = grid.nx as usize;
-        let (tw, th) = (i64::from(grid.tw), i64::from(grid.th));
+        let (sw, sh) = (grid.sw, grid.sh);
         let mut none = Band {
             rect: Rect {
                 x0: 0,
@@ -361,8 +368,8 @@ impl Pipe<'_> {
                         continue;
                     }
                     // Inside the viewport, so non-negative and below its size.
-                    let (tx0, tx1) = ((col0 / tw) as usize, (col1 / tw) as usize);
-                    let (ty0, ty1) = ((row0 / th) as usize, (row1 / th) as usize);
+                    let (tx0, tx1) = ((col0 >> sw) as usize, (col1 >> sw) as usize);
+                    let (ty0, ty1) = ((row0 >> sh) as usize, (row1 >> sh) as usize);
                     for ty in ty0..=ty1 {
                         for tx in tx0..=tx1 {
                             if let Some(b) = bins.get_mut(ty * nx + tx) {
@@ -600,9 +607,9 @@ impl Pipe<'_> {
                     let rhs = bias[k] - k_at[k] - a * half;
                     let st = a * SUB;
                     if st > 0 {
-                        lo = lo.max(ceil_div(rhs, st));
+                        lo = lo.max(ceil_div_pos(rhs, st));
                     } else if st < 0 {
-                        hi = hi.min(floor_div(-rhs, -st));
+                        hi = hi.min(floor_div_pos(-rhs, -st));
                     } else if rhs > 0 {
                         lo = 1;
                         hi = 0;
@@ -690,6 +697,36 @@ pub(crate) fn floor_div(a: i64, b: i64) -> i64 {
     }
 }
 
+/// `⌈a / b⌉` for `b > 0` without an integer division (tens of cycles on common CPUs, and a
+/// wide triangle needs three per row): the `f64` quotient, within one of the exact one for
+/// `|a| < 2^62`, corrected by exact products. Equals [`ceil_div`] (tested).
+#[inline]
+fn ceil_div_pos(a: i64, b: i64) -> i64 {
+    let mut q = (a as f64 / b as f64) as i64;
+    while q.saturating_mul(b) < a {
+        q += 1;
+    }
+    while q.saturating_sub(1).saturating_mul(b) >= a {
+        q -= 1;
+    }
+    q
+}
+
+/// `⌊a / b⌋` for `b > 0`, as [`ceil_div_pos`]. Equals [`floor_div`] (tested).
+#[inline]
+fn floor_div_pos(a: i64, b: i64) -> i64 {
+    let mut q = (a as f64 / b as f64) as i64;
+    while q.saturating_mul(b) > a {
+        q -= 1;
+    }
+    while q.saturating_add(1).saturating_mul(b) <= a {
+        q += 1;
+    }
+    q
+}
+
+/// `⌈a / b⌉` by integer division (the reference of [`ceil_div_pos`]).
+#[cfg(test)]
 #[inline]
 pub(crate) fn ceil_div(a: i64, b: i64) -> i64 {
     -floor_div(-a, b)
@@ -737,6 +774,31 @@ pub(crate) fn screen_bounds(vp: Viewport, verts: &[PVert]) -> Rect {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The division-free span bounds against the integer divisions, on random operands of
+    /// every magnitude the scanline loop meets (up to `2^61`) and on exact multiples ± 1.
+    #[test]
+    fn division_free_quotients_equal_integer_division() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..400_000 {
+            let r = next();
+            let abits = (r % 62) as u32;
+            let bbits = ((r >> 8) % 40) as u32;
+            let a =
+                (next() >> (64 - abits.max(1))) as i64 * if r & (1 << 20) != 0 { -1 } else { 1 };
+            let b = ((next() >> (64 - bbits.max(1))) as i64).max(1);
+            for a in [a, a / b * b, a / b * b + 1, a / b * b - 1] {
+                assert_eq!(ceil_div_pos(a, b), ceil_div(a, b), "ceil({a} / {b})");
+                assert_eq!(floor_div_pos(a, b), floor_div(a, b), "floor({a} / {b})");
+            }
+        }
+    }
 
     /// The inline rounding against `libm::round` on halves, near-halves and a spread of
     /// values up to the clamp.

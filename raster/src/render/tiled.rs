@@ -15,10 +15,14 @@ use alloc::vec;
 use alloc::vec::Vec;
 use tiny_skia::Pixmap;
 
-/// Tile width in samples (a multiple of every supersampling factor).
-pub(super) const TILE_W: u32 = 128;
-/// Tile height in samples (a multiple of every supersampling factor).
-pub(super) const TILE_H: u32 = 32;
+/// `log2` of the tile width in samples (128: a multiple of every supersampling factor).
+pub(super) const TILE_W_LOG2: u32 = 7;
+/// `log2` of the tile height in samples (32).
+pub(super) const TILE_H_LOG2: u32 = 5;
+/// Tile width in samples.
+pub(super) const TILE_W: u32 = 1 << TILE_W_LOG2;
+/// Tile height in samples.
+pub(super) const TILE_H: u32 = 1 << TILE_H_LOG2;
 
 /// `a + b`, count by count.
 #[cfg(feature = "parallel")]
@@ -61,7 +65,7 @@ impl Renderer {
         }
         self.vertex_stage(mesh);
         let vp = self.vis.viewport();
-        let grid = TileGrid::new(vp, TILE_W, TILE_H);
+        let grid = TileGrid::new(vp, TILE_W_LOG2, TILE_H_LOG2);
         let tris = mesh.triangles();
         // One list per tile and chunk of triangles; chunk `c` holds triangles
         // `c·per..(c+1)·per`, so reading a tile's lists in chunk order is triangle order.
