@@ -251,7 +251,9 @@ impl Emit for NoEmit {
 impl Pipe<'_> {
     /// The cheap tests of triangle `tri` against the pixels of `rect`: the same decisions,
     /// in the same order, as a full draw takes.
-    #[inline]
+    // Inlined into its three callers: binning uses only the outcome and the box, so the
+    // rest folds away there.
+    #[inline(always)]
     fn classify(&self, tri: &[u32; 3], rect: Rect) -> Class {
         let (Some(a), Some(b), Some(c)) = (
             self.verts.get(tri[0] as usize),
@@ -668,7 +670,7 @@ impl Pipe<'_> {
 /// `(row0, row1, col0, col1)`: the pixels of `sc` whose centre (`p·SUB + SUB/2`) lies in the
 /// bounding box of the fixed-point vertices `xs`, `ys` (empty when `row0 > row1` or
 /// `col0 > col1`).
-#[inline]
+#[inline(always)]
 fn centre_box(sc: Rect, xs: [i64; 3], ys: [i64; 3]) -> (i64, i64, i64, i64) {
     let minx = xs[0].min(xs[1]).min(xs[2]);
     let maxx = xs[0].max(xs[1]).max(xs[2]);
