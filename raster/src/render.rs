@@ -52,14 +52,24 @@
 //! a vertical gradient drawn with tiny-skia's `LinearGradient` between the display values of
 //! its two colours — so it is interpolated in display (sRGB-coded) space, and a partly covered
 //! pixel mixes the tone-mapped object with the decoded gradient by coverage; or the
-//! environment, the light's SH reconstruction along each sample's world view ray.
+//! environment, the light's SH reconstruction along a world view ray: each uncovered
+//! sample's ray in a partly covered pixel, and the pixel centre's ray in a pixel no sample
+//! covers (evaluated once there, not `ssaa²` times: with supersampling such a pixel shows the
+//! environment at its centre rather than the box average over its samples, which differ by a
+//! second-order term in the pixel's angular size; without supersampling the two are the
+//! same).
+//!
+//! [`Renderer::render`] runs phases 2 and 3 fused, tile by tile (see there): the same pixmap
+//! and counts, without the full-size visibility buffer.
 //!
 //! ## Threads
 //! With the `parallel` feature, `threads` row bands are rasterized and resolved in parallel
 //! (`0`: one band per thread of rayon's current pool; `n > 1`: a pool of `n` threads owned by
-//! the renderer). Rasterization and shading depend only on the triangle and the sample, never
-//! on the band, so the pixmap is **bit-identical** for every thread count. Without `parallel`
-//! `threads` is ignored (one band).
+//! the renderer); [`Renderer::render`] bins chunks of triangles and draws strips of tiles in
+//! parallel. Rasterization and shading depend only on the triangle and the sample, never
+//! on the band or tile, and every tile receives its triangles in index order, so the pixmap
+//! is **bit-identical** for every thread count. Without `parallel` `threads` is ignored (one
+//! band).
 //!
 //! ## Bad input
 //! Every problem is a [`RenderError`] naming it, never a panic: zero or too large size
@@ -92,9 +102,11 @@
 //! ```
 
 mod output;
+mod relight;
 mod renderer;
 mod resolve;
 mod shade;
+mod tiled;
 
 pub use output::{SrgbEncoder, srgb_decode_f64, srgb_encode_f64, srgb_u8_reference};
 
@@ -152,7 +164,8 @@ pub enum Background {
         /// Colour at the bottom edge.
         bottom: [f32; 3],
     },
-    /// The light itself, seen through each sample.
+    /// The light itself, seen through each uncovered sample (through the pixel centre when
+    /// nothing covers the pixel; see the [module docs](self#output)).
     #[default]
     Environment,
 }
@@ -415,6 +428,16 @@ pub struct Renderer {
     stats: RasterStats,
     relit: Option<PhaseKey>,
     rasterized: Option<PhaseKey>,
+    /// The last rasterization was [`Renderer::render`]'s binning (the visibility buffer was
+    /// not drawn): resolve tile by tile.
+    binned: bool,
+    /// The tiles of the binning.
+    grid: Option<crate::raster::pipeline::TileGrid>,
+    /// Per chunk of triangles and tile, the triangles that may cover the tile.
+    bins: Vec<Vec<u32>>,
+    /// Per tile: the pixmap holds exactly the plain background there (written by the tiled
+    /// resolve; cleared by every other write).
+    bg_tiles: Vec<bool>,
     /// Samples the last rasterization may have covered (the rest of the depth is 1).
     dirty: Rect,
     /// `(mesh address, transfer address)` whose hashes were checked equal.

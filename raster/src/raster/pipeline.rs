@@ -5,6 +5,9 @@
 use super::{CLAMP_PIXELS, Cull, GUARD_PIXELS, RasterStats, Rect, SUB, Viewport};
 use alloc::vec::Vec;
 
+mod tiles;
+pub(crate) use tiles::TileGrid;
+
 /// Outcode bit of a vertex with a NaN/∞ clip coordinate.
 const BAD: u8 = 0x80;
 
@@ -44,40 +47,52 @@ pub(crate) fn guard(vp: Viewport) -> f64 {
 pub(crate) fn prepare(vp: Viewport, positions: &[[f32; 4]], out: &mut Vec<PVert>) {
     let g = guard(vp);
     out.clear();
-    out.extend(positions.iter().map(|p| {
-        if !p.iter().all(|c| c.is_finite()) {
-            return PVert {
-                code: BAD,
-                ..PVert::default()
-            };
-        }
-        let p = [
-            f64::from(p[0]),
-            f64::from(p[1]),
-            f64::from(p[2]),
-            f64::from(p[3]),
-        ];
-        let mut code = 0u8;
-        for k in 0..6 {
-            // Branch-free (which planes a vertex is outside of is data-dependent).
-            code |= u8::from(plane_dist(k, &p, g) < 0.0) << k;
-        }
-        if code != 0 {
-            return PVert {
-                code,
-                ..PVert::default()
-            };
-        }
-        let s = to_screen(vp, &p);
-        PVert {
-            // |x|, |y| ≤ 2^28 after the clamp of `to_screen`.
-            x: s.x as i32,
-            y: s.y as i32,
-            z: s.z as f32,
-            iw: s.iw,
-            code: 0,
-        }
-    }));
+    out.extend(positions.iter().map(|p| project(vp, g, p)));
+}
+
+/// [`prepare`] into a slice: `out[i]` from `positions[i]` (as far as both reach).
+pub(crate) fn prepare_into(vp: Viewport, positions: &[[f32; 4]], out: &mut [PVert]) {
+    let g = guard(vp);
+    for (o, p) in out.iter_mut().zip(positions) {
+        *o = project(vp, g, p);
+    }
+}
+
+/// One vertex of [`prepare`] (`g` the guard-band factor of `vp`).
+#[inline]
+fn project(vp: Viewport, g: f64, p: &[f32; 4]) -> PVert {
+    if !p.iter().all(|c| c.is_finite()) {
+        return PVert {
+            code: BAD,
+            ..PVert::default()
+        };
+    }
+    let p = [
+        f64::from(p[0]),
+        f64::from(p[1]),
+        f64::from(p[2]),
+        f64::from(p[3]),
+    ];
+    let mut code = 0u8;
+    for k in 0..6 {
+        // Branch-free (which planes a vertex is outside of is data-dependent).
+        code |= u8::from(plane_dist(k, &p, g) < 0.0) << k;
+    }
+    if code != 0 {
+        return PVert {
+            code,
+            ..PVert::default()
+        };
+    }
+    let s = to_screen(vp, &p);
+    PVert {
+        // |x|, |y| ≤ 2^28 after the clamp of `to_screen`.
+        x: s.x as i32,
+        y: s.y as i32,
+        z: s.z as f32,
+        iw: s.iw,
+        code: 0,
+    }
 }
 
 /// A screen-space vertex: fixed-point position, depth and 1/w.
@@ -126,11 +141,14 @@ pub(crate) trait Emit {
     fn emit(&mut self, i: usize, x: u32, y: u32, tri: u32, z: f32, b: [f32; 3]);
 }
 
-/// The rows a draw writes: `rect` (already clamped to the viewport), with buffers whose index
-/// of pixel `(x, y)` is `(y − y0)·width + x`.
+/// The pixels a draw writes: `rect` (already clamped to the viewport), with buffers whose
+/// index of pixel `(x, y)` is `(y − y0)·stride + (x − x0)` (a row band of the viewport:
+/// `x0 = 0`, `stride = width`; a tile: its own origin and width).
 pub(crate) struct Band<'d> {
     pub(crate) rect: Rect,
+    pub(crate) x0: u32,
     pub(crate) y0: u32,
+    pub(crate) stride: usize,
     pub(crate) depth: Option<&'d mut [f32]>,
 }
 
@@ -162,80 +180,94 @@ struct Tri<'t> {
     corners: Option<&'t [[f64; 3]; 3]>,
 }
 
+/// What the cheap per-triangle tests decide, before any pixel is touched.
+enum Class {
+    /// A NaN/∞ clip coordinate or an out-of-range index.
+    Skipped,
+    /// Entirely outside one clip plane.
+    Outside,
+    /// Inside every plane and back-facing (per [`Cull`]) or of zero area after snapping.
+    Culled,
+    /// Inside every plane and kept: its screen vertices and the pixels of the rectangle asked
+    /// for whose centre lies in its bounding box (`(row0, row1, col0, col1)`, empty when
+    /// `row0 > row1` or `col0 > col1`).
+    Inside([SVert; 3], i64, (i64, i64, i64, i64)),
+    /// Crosses the clip planes of this mask.
+    Clipped(u8),
+}
+
 impl Pipe<'_> {
+    /// The cheap tests of triangle `tri` against the pixels of `rect`: the same decisions,
+    /// in the same order, as a full draw takes.
+    // Inlined into its three callers: binning uses only the outcome and the box, so the
+    // rest folds away there.
+    #[inline(always)]
+    fn classify(&self, tri: &[u32; 3], rect: Rect) -> Class {
+        let (Some(a), Some(b), Some(c)) = (
+            self.verts.get(tri[0] as usize),
+            self.verts.get(tri[1] as usize),
+            self.verts.get(tri[2] as usize),
+        ) else {
+            return Class::Skipped;
+        };
+        let or = a.code | b.code | c.code;
+        if or & BAD != 0 {
+            return Class::Skipped;
+        }
+        if a.code & b.code & c.code != 0 {
+            return Class::Outside;
+        }
+        if or != 0 {
+            return Class::Clipped(or);
+        }
+        // The cheap part of `raster` first, on the integer positions, so that culled
+        // triangles and ones covering no pixel centre of the rectangle (most of a dense
+        // mesh's) skip the setup: the same outcome as `raster` would give.
+        let xs = [i64::from(a.x), i64::from(b.x), i64::from(c.x)];
+        let ys = [i64::from(a.y), i64::from(b.y), i64::from(c.y)];
+        let area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0]);
+        let keep = area != 0
+            && match self.cull {
+                Cull::Back => area < 0,
+                Cull::Front => area > 0,
+                Cull::None => true,
+            };
+        if !keep {
+            return Class::Culled;
+        }
+        let sv = |p: &PVert| SVert {
+            x: i64::from(p.x),
+            y: i64::from(p.y),
+            z: f64::from(p.z),
+            iw: p.iw,
+        };
+        Class::Inside([sv(a), sv(b), sv(c)], area, centre_box(rect, xs, ys))
+    }
+
     /// Rasterize every triangle into `band`.
     pub(crate) fn run<E: Emit + ?Sized>(&self, band: &mut Band<'_>, emit: &mut E) -> RasterStats {
         let mut stats = RasterStats::default();
-        let nv = self.verts.len();
         for (t, tri) in self.triangles.iter().enumerate() {
-            let (i0, i1, i2) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
-            if i0 >= nv || i1 >= nv || i2 >= nv {
-                stats.skipped += 1;
-                continue;
-            }
-            let (Some(a), Some(b), Some(c)) =
-                (self.verts.get(i0), self.verts.get(i1), self.verts.get(i2))
-            else {
-                stats.skipped += 1;
-                continue;
-            };
-            let or = a.code | b.code | c.code;
-            if or & BAD != 0 {
-                stats.skipped += 1;
-                continue;
-            }
-            if a.code & b.code & c.code != 0 {
-                stats.outside += 1;
-                continue;
-            }
             let id = t as u32;
-            let drawn = if or == 0 {
-                // The cheap part of `raster` first, on the integer positions, so that culled
-                // triangles and ones covering no pixel centre of the band (most of a dense
-                // mesh's) skip the setup: the same outcome as `raster` would give.
-                let xs = [i64::from(a.x), i64::from(b.x), i64::from(c.x)];
-                let ys = [i64::from(a.y), i64::from(b.y), i64::from(c.y)];
-                let area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0]);
-                let keep = area != 0
-                    && match self.cull {
-                        Cull::Back => area < 0,
-                        Cull::Front => area > 0,
-                        Cull::None => true,
-                    };
-                if !keep {
-                    stats.culled += 1;
-                    continue;
-                }
-                let (row0, row1, col0, col1) = centre_box(band.rect, xs, ys);
-                if row0 > row1 || col0 > col1 {
+            match self.classify(tri, band.rect) {
+                Class::Skipped => stats.skipped += 1,
+                Class::Outside => stats.outside += 1,
+                Class::Culled => stats.culled += 1,
+                Class::Inside(v, area, bx) => {
                     stats.drawn += 1;
-                    continue;
-                }
-                let sv = |p: &PVert| SVert {
-                    x: i64::from(p.x),
-                    y: i64::from(p.y),
-                    z: f64::from(p.z),
-                    iw: p.iw,
-                };
-                let tri = Tri {
-                    v: [sv(a), sv(b), sv(c)],
-                    corners: None,
-                };
-                self.raster(&tri, id, band, emit)
-            } else {
-                stats.clipped += 1;
-                match self.clip(tri, or, id, band, emit) {
-                    Some(d) => d,
-                    None => {
-                        stats.outside += 1;
-                        continue;
+                    if bx.0 <= bx.1 && bx.2 <= bx.3 {
+                        // Area and culling were checked: what `raster` would do next.
+                        self.scan(&Tri { v, corners: None }, area, bx, id, band, emit);
                     }
                 }
-            };
-            if drawn {
-                stats.drawn += 1;
-            } else {
-                stats.culled += 1;
+                Class::Clipped(mask) => {
+                    stats.clipped += 1;
+                    match self.clip(tri, mask, id, band, emit) {
+                        Some(true) => stats.drawn += 1,
+                        Some(false) => stats.culled += 1,
+                        None => stats.outside += 1,
+                    }
+                }
             }
         }
         stats
@@ -332,15 +364,30 @@ impl Pipe<'_> {
             Cull::Front if front => return false,
             _ => {}
         }
-        let half = SUB / 2;
-        let (row0, row1, col0, col1) =
-            centre_box(band.rect, [v0.x, v1.x, v2.x], [v0.y, v1.y, v2.y]);
-        if row0 > row1 || col0 > col1 {
-            return true;
+        let bx = centre_box(band.rect, [v0.x, v1.x, v2.x], [v0.y, v1.y, v2.y]);
+        if bx.0 <= bx.1 && bx.2 <= bx.3 {
+            self.scan(t, area, bx, id, band, emit);
         }
+        true
+    }
+
+    /// The scanline loop of [`Pipe::raster`] for a kept triangle of signed `area` whose
+    /// pixel-centre box in the band, `(row0, row1, col0, col1)`, is not empty.
+    fn scan<E: Emit + ?Sized>(
+        &self,
+        t: &Tri<'_>,
+        area: i64,
+        (row0, row1, col0, col1): (i64, i64, i64, i64),
+        id: u32,
+        band: &mut Band<'_>,
+        emit: &mut E,
+    ) {
+        let [v0, v1, v2] = &t.v;
+        let half = SUB / 2;
         // Order so that the interior has positive edge functions; `perm[k]` is the fan corner
         // of ordered vertex k.
-        let (vs, perm) = if area > 0 {
+        let swap = area > 0;
+        let (vs, perm) = if swap {
             ([v0, v2, v1], [0usize, 2, 1])
         } else {
             ([v0, v1, v2], [0usize, 1, 2])
@@ -374,7 +421,8 @@ impl Pipe<'_> {
         // Narrow triangles find each row's span by testing the few pixels of the bounding
         // box (the same exact integer test); wide ones solve it with three divisions.
         let narrow = col1 - col0 < NARROW_PIXELS;
-        let width = self.vp.width as usize;
+        let stride = band.stride;
+        let bx0 = band.x0 as usize;
         let step = [ea[0] * SUB, ea[1] * SUB];
         for py in row0..=row1 {
             let ys = py * SUB + half;
@@ -388,14 +436,22 @@ impl Pipe<'_> {
             if narrow {
                 lo = col1 + 1;
                 hi = col0 - 1;
-                // Branch-free: tiny triangles make these tests unpredictable.
+                // Branch-free: tiny triangles make these tests unpredictable. The edge
+                // functions are stepped exactly (integers) from the first column.
+                let xs = col0 * SUB + half;
+                let mut e = [
+                    ea[0] * xs + k_at[0],
+                    ea[1] * xs + k_at[1],
+                    ea[2] * xs + k_at[2],
+                ];
+                let st = [ea[0] * SUB, ea[1] * SUB, ea[2] * SUB];
                 for px in col0..=col1 {
-                    let xs = px * SUB + half;
-                    let inside = (ea[0] * xs + k_at[0] >= bias[0])
-                        & (ea[1] * xs + k_at[1] >= bias[1])
-                        & (ea[2] * xs + k_at[2] >= bias[2]);
+                    let inside = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2]);
                     lo = if inside { lo.min(px) } else { lo };
                     hi = if inside { px } else { hi };
+                    e[0] += st[0];
+                    e[1] += st[1];
+                    e[2] += st[2];
                 }
             } else {
                 for k in 0..3 {
@@ -404,9 +460,9 @@ impl Pipe<'_> {
                     let rhs = bias[k] - k_at[k] - a * half;
                     let st = a * SUB;
                     if st > 0 {
-                        lo = lo.max(ceil_div(rhs, st));
+                        lo = lo.max(ceil_div_pos(rhs, st));
                     } else if st < 0 {
-                        hi = hi.min(floor_div(-rhs, -st));
+                        hi = hi.min(floor_div_pos(-rhs, -st));
                     } else if rhs > 0 {
                         lo = 1;
                         hi = 0;
@@ -420,7 +476,8 @@ impl Pipe<'_> {
             let mut e0i = ea[0] * xs + k_at[0];
             let mut e1i = ea[1] * xs + k_at[1];
             let y = py as u32;
-            let row = (y - band.y0) as usize * width;
+            let row = (y - band.y0) as usize * stride;
+            let mut depth = band.depth.as_deref_mut();
             for px in lo..=hi {
                 let e0 = e0i as f32 * inv_area;
                 let e1 = e1i as f32 * inv_area;
@@ -429,8 +486,8 @@ impl Pipe<'_> {
                 let e2 = 1.0 - e0 - e1;
                 let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
                 let x = px as u32;
-                let i = row + x as usize;
-                if let Some(d) = band.depth.as_deref_mut() {
+                let i = row.wrapping_add((x as usize).wrapping_sub(bx0));
+                if let Some(d) = depth.as_deref_mut() {
                     let Some(slot) = d.get_mut(i) else { continue };
                     if zf >= *slot {
                         continue;
@@ -440,33 +497,31 @@ impl Pipe<'_> {
                 let p = [e0 * r[0], e1 * r[1], e2 * r[2]];
                 let q = 1.0 / (p[0] + p[1] + p[2]);
                 let beta = [p[0] * q, p[1] * q, p[2] * q];
-                let mut b = [0.0f32; 3];
-                match t.corners {
-                    None => {
-                        for k in 0..3 {
-                            b[perm[k]] = beta[k];
-                        }
-                    }
+                let b = match t.corners {
+                    // `b[perm[k]] = beta[k]`.
+                    None if swap => [beta[0], beta[2], beta[1]],
+                    None => beta,
                     Some(c) => {
+                        let mut b = [0.0f32; 3];
                         for k in 0..3 {
                             let ck = c[perm[k]];
                             for j in 0..3 {
                                 b[j] += beta[k] * ck[j] as f32;
                             }
                         }
+                        b
                     }
-                }
+                };
                 emit.emit(i, x, y, id, zf, b);
             }
         }
-        true
     }
 }
 
 /// `(row0, row1, col0, col1)`: the pixels of `sc` whose centre (`p·SUB + SUB/2`) lies in the
 /// bounding box of the fixed-point vertices `xs`, `ys` (empty when `row0 > row1` or
 /// `col0 > col1`).
-#[inline]
+#[inline(always)]
 fn centre_box(sc: Rect, xs: [i64; 3], ys: [i64; 3]) -> (i64, i64, i64, i64) {
     let minx = xs[0].min(xs[1]).min(xs[2]);
     let maxx = xs[0].max(xs[1]).max(xs[2]);
@@ -495,6 +550,36 @@ pub(crate) fn floor_div(a: i64, b: i64) -> i64 {
     }
 }
 
+/// `⌈a / b⌉` for `b > 0` without an integer division (tens of cycles on common CPUs, and a
+/// wide triangle needs three per row): the `f64` quotient, within one of the exact one for
+/// `|a| < 2^62`, corrected by exact products. Equals [`ceil_div`] (tested).
+#[inline]
+fn ceil_div_pos(a: i64, b: i64) -> i64 {
+    let mut q = (a as f64 / b as f64) as i64;
+    while q.saturating_mul(b) < a {
+        q += 1;
+    }
+    while q.saturating_sub(1).saturating_mul(b) >= a {
+        q -= 1;
+    }
+    q
+}
+
+/// `⌊a / b⌋` for `b > 0`, as [`ceil_div_pos`]. Equals [`floor_div`] (tested).
+#[inline]
+fn floor_div_pos(a: i64, b: i64) -> i64 {
+    let mut q = (a as f64 / b as f64) as i64;
+    while q.saturating_mul(b) > a {
+        q -= 1;
+    }
+    while q.saturating_add(1).saturating_mul(b) <= a {
+        q += 1;
+    }
+    q
+}
+
+/// `⌈a / b⌉` by integer division (the reference of [`ceil_div_pos`]).
+#[cfg(test)]
 #[inline]
 pub(crate) fn ceil_div(a: i64, b: i64) -> i64 {
     -floor_div(-a, b)
@@ -542,6 +627,31 @@ pub(crate) fn screen_bounds(vp: Viewport, verts: &[PVert]) -> Rect {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The division-free span bounds against the integer divisions, on random operands of
+    /// every magnitude the scanline loop meets (up to `2^61`) and on exact multiples ± 1.
+    #[test]
+    fn division_free_quotients_equal_integer_division() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..400_000 {
+            let r = next();
+            let abits = (r % 62) as u32;
+            let bbits = ((r >> 8) % 40) as u32;
+            let a =
+                (next() >> (64 - abits.max(1))) as i64 * if r & (1 << 20) != 0 { -1 } else { 1 };
+            let b = ((next() >> (64 - bbits.max(1))) as i64).max(1);
+            for a in [a, a / b * b, a / b * b + 1, a / b * b - 1] {
+                assert_eq!(ceil_div_pos(a, b), ceil_div(a, b), "ceil({a} / {b})");
+                assert_eq!(floor_div_pos(a, b), floor_div(a, b), "floor({a} / {b})");
+            }
+        }
+    }
 
     /// The inline rounding against `libm::round` on halves, near-halves and a spread of
     /// values up to the clamp.

@@ -1,20 +1,32 @@
 //! The [`Renderer`]'s three phases, and the helpers that run them in bands.
 
 use super::output::Display;
-use super::resolve::{Resolve, background_pixels};
+use super::relight::{Par as ChunkPar, RELIGHT_CHUNK, exit_radiance_chunk, for_chunks};
+use super::resolve::{Resolve, VisView, background_pixels};
 use super::shade::{PixelMono, PixelRgb, Shader};
 use super::{
     Background, Frame, Rays, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading,
     key,
 };
 use crate::Vec3;
-use crate::raster::pipeline::{self, Pipe};
+use crate::raster::pipeline::{self, PVert, Pipe};
 use crate::raster::{Mat4, RasterError, RasterStats, Rect, Viewport, VisibilityBuffer};
 use crate::transfer::Transfer;
 use alloc::vec::Vec;
 use shlight_core::ShRgb;
 use shlight_core::irradiance::IrradianceMatrix;
 use tiny_skia::Pixmap;
+
+/// The renderer's pool argument of [`par_of`].
+macro_rules! pool {
+    ($r:expr) => {{
+        #[cfg(feature = "parallel")]
+        let p = $r.pool.as_ref();
+        #[cfg(not(feature = "parallel"))]
+        let p = ();
+        p
+    }};
+}
 
 fn finite3(c: &[f32; 3]) -> bool {
     c.iter().all(|v| v.is_finite())
@@ -135,6 +147,10 @@ impl Renderer {
             stats: RasterStats::default(),
             relit: None,
             rasterized: None,
+            binned: false,
+            grid: None,
+            bins: Vec::new(),
+            bg_tiles: Vec::new(),
             dirty: EMPTY_RECT,
             verified: None,
             #[cfg(feature = "parallel")]
@@ -189,6 +205,7 @@ impl Renderer {
         } else if matches!(shading, Shading::Vertex | Shading::Pixel) {
             return Err(RenderError::MissingTransfer(shading));
         }
+        let par = par_of(pool!(self), self.options.threads);
         let f = &mut self.frame;
         f.env = *scene.light;
         f.light16 = scene.light.scale_rgb(scene.albedo);
@@ -196,21 +213,30 @@ impl Renderer {
         f.irradiance = IrradianceMatrix::from_sh_rgb(&f.light16);
         match shading {
             Shading::Vertex => {
-                f.radiance.resize(mesh.vertex_count(), [0.0; 3]);
-                let r = match scene.transfer {
+                let n = mesh.vertex_count();
+                f.radiance.resize(n, [0.0; 3]);
+                let albedo = mesh.albedo();
+                // The transfer's length was checked above; the albedo comes from the mesh.
+                if albedo.is_some_and(|a| a.len() != n) {
+                    return Err(RenderError::TransferVertices {
+                        mesh: n,
+                        transfer: albedo.map_or(0, <[_]>::len),
+                    });
+                }
+                let (l9, l16) = (&f.light9, &f.light16);
+                match scene.transfer {
                     SceneTransfer::Order2(t) => {
-                        t.exit_radiance_into(&f.light9, mesh.albedo(), &mut f.radiance)
+                        for_chunks(par, &mut f.radiance, RELIGHT_CHUNK, |first, out| {
+                            exit_radiance_chunk(t, l9, albedo, first, out);
+                        });
                     }
                     SceneTransfer::Order3(t) => {
-                        t.exit_radiance_into(&f.light16, mesh.albedo(), &mut f.radiance)
+                        for_chunks(par, &mut f.radiance, RELIGHT_CHUNK, |first, out| {
+                            exit_radiance_chunk(t, l16, albedo, first, out);
+                        });
                     }
-                    SceneTransfer::None => Ok(()),
-                };
-                // The lengths were checked above; the albedo comes from the same mesh.
-                r.map_err(|_| RenderError::TransferVertices {
-                    mesh: mesh.vertex_count(),
-                    transfer: f.radiance.len(),
-                })?;
+                    SceneTransfer::None => {}
+                }
             }
             Shading::Irradiance | Shading::Normals => {
                 let m = &self.normal_matrix;
@@ -251,12 +277,8 @@ impl Renderer {
         if self.relit != Some(key(mesh)) {
             return Err(RenderError::OutOfOrder);
         }
-        let m = self.mvp;
-        self.clip.clear();
-        self.clip
-            .extend(mesh.positions().iter().map(|&p| m.transform_point(p)));
+        self.vertex_stage(mesh);
         let vp = self.vis.viewport();
-        pipeline::prepare(vp, &self.clip, &mut self.verts);
         let pipe = Pipe {
             vp,
             cull: self.options.cull,
@@ -329,8 +351,30 @@ impl Renderer {
         self.dirty = cur;
         self.frame.covered = cur;
         self.stats = stats;
+        self.binned = false;
         self.rasterized = Some(key(mesh));
         Ok(stats)
+    }
+
+    /// Clip-space positions and projected vertices of `mesh` (in parallel chunks).
+    pub(super) fn vertex_stage(&mut self, mesh: &crate::Mesh) {
+        let m = self.mvp;
+        let par = par_of(pool!(self), self.options.threads);
+        let n = mesh.vertex_count();
+        let positions = mesh.positions();
+        self.clip.resize(n, [0.0; 4]);
+        for_chunks(par, &mut self.clip, VERTEX_CHUNK, |first, out| {
+            let src = positions.get(first..).unwrap_or(&[]);
+            for (o, &p) in out.iter_mut().zip(src) {
+                *o = m.transform_point(p);
+            }
+        });
+        self.verts.resize(n, PVert::default());
+        let vp = self.vis.viewport();
+        let clip = &self.clip;
+        for_chunks(par, &mut self.verts, VERTEX_CHUNK, |first, out| {
+            pipeline::prepare_into(vp, clip.get(first..).unwrap_or(&[]), out);
+        });
     }
 
     /// The counts of the last [`Renderer::rasterize`].
@@ -339,7 +383,8 @@ impl Renderer {
         self.stats
     }
 
-    /// The visibility buffer of the last [`Renderer::rasterize`] (`ssaa·width × ssaa·height`).
+    /// The visibility buffer of the last [`Renderer::rasterize`] (`ssaa·width × ssaa·height`;
+    /// [`Renderer::render`] does not draw it).
     #[must_use]
     pub fn visibility(&self) -> &VisibilityBuffer {
         &self.vis
@@ -356,11 +401,14 @@ impl Renderer {
         if self.relit != Some(k) || self.rasterized != Some(k) {
             return Err(RenderError::OutOfOrder);
         }
+        if self.binned {
+            return self.resolve_tiled(scene);
+        }
         let f = &self.frame;
         let shader = make_shader(f, self.options.shading, scene)?;
         let ctx = Resolve {
             f,
-            vis: &self.vis,
+            vis: VisView::whole(&self.vis, f.covered),
             shader: &shader,
             background: self.options.background,
         };
@@ -375,6 +423,7 @@ impl Renderer {
         };
         let rows = band_rows(f.height, chunks, 1);
         let width = f.width as usize;
+        self.bg_tiles.fill(false);
         let pixels = self.pixmap.pixels_mut();
         let n = rows as usize * width;
         #[cfg(feature = "parallel")]
@@ -407,8 +456,9 @@ impl Renderer {
     /// Phase 3 without display encoding: the box-filtered **linear** value of every output
     /// pixel into `out` (row-major, resized to `width · height`), before exposure and tone map
     /// — radiance for the lit modes (the debug views give their display values). Uncovered
-    /// samples count with the background's radiance: the colour; the environment; for a
-    /// gradient, `top` and `bottom` interpolated linearly by the pixel centre's row. Useful for
+    /// samples count with the background's radiance: the colour; the environment (along the
+    /// pixel centre's ray for a pixel no sample covers, see the
+    /// [module docs](super#output)); for a gradient, `top` and `bottom` interpolated linearly by the pixel centre's row. Useful for
     /// HDR output and tests: the pixmap of [`Renderer::resolve`] is exactly the tone map and
     /// encoding of these values for the colour and environment backgrounds.
     ///
@@ -425,9 +475,34 @@ impl Renderer {
         }
         let f = &self.frame;
         let shader = make_shader(f, self.options.shading, scene)?;
+        // After `render`, which draws tile by tile, the whole buffer is drawn here.
+        let full;
+        let vis = if self.binned {
+            let vp = self.vis.viewport();
+            let pipe = Pipe {
+                vp,
+                cull: self.options.cull,
+                positions: &self.clip,
+                verts: &self.verts,
+                triangles: scene.mesh.triangles(),
+            };
+            let mut v = VisibilityBuffer::new(vp);
+            let rect = Rect {
+                x0: 0,
+                y0: 0,
+                x1: vp.width(),
+                y1: vp.height(),
+            };
+            let (d, t, b) = v.parts_mut();
+            crate::raster::draw_visibility_band(&pipe, rect, 0, d, t, b);
+            full = v;
+            VisView::whole(&full, rect_of(f))
+        } else {
+            VisView::whole(&self.vis, f.covered)
+        };
         let ctx = Resolve {
             f,
-            vis: &self.vis,
+            vis,
             shader: &shader,
             background: self.options.background,
         };
@@ -442,14 +517,22 @@ impl Renderer {
         Ok(())
     }
 
-    /// All three phases: [`Renderer::relight`], [`Renderer::rasterize`],
-    /// [`Renderer::resolve`].
+    /// A whole frame: [`Renderer::relight`], then rasterization and resolve fused tile by
+    /// tile — the same pixmap, bit for bit, and the same [`Renderer::stats`] as
+    /// [`Renderer::rasterize`] followed by [`Renderer::resolve`], faster: the vertex stage
+    /// and triangle setup run once, the triangles are binned to screen tiles of
+    /// 128 × 32 samples, and each tile is rasterized into a small visibility buffer that stays
+    /// in cache and resolved straight into the pixmap (tiles no triangle reaches get the
+    /// background without rasterization). The whole [`Renderer::visibility`] buffer is not
+    /// drawn (it keeps what the last [`Renderer::rasterize`] drew). Afterwards
+    /// [`Renderer::relight`] + [`Renderer::resolve`] re-resolve the binned tiles under a new
+    /// light, and [`Renderer::resolve_linear`] draws the whole buffer it needs itself.
     ///
     /// # Errors
     /// As the three phases.
     pub fn render(&mut self, scene: &Scene<'_>) -> Result<&Pixmap, RenderError> {
         self.relight(scene)?;
-        self.rasterize(scene)?;
+        self.bin(scene)?;
         self.resolve(scene)
     }
 
@@ -460,7 +543,7 @@ impl Renderer {
     }
 
     /// Number of row bands.
-    fn bands(&self) -> usize {
+    pub(super) fn bands(&self) -> usize {
         #[cfg(feature = "parallel")]
         {
             match (&self.pool, self.options.threads) {
@@ -475,6 +558,29 @@ impl Renderer {
         }
     }
 }
+
+/// The threads of `pool` / `threads` (as [`Renderer::bands`]), borrowing only the pool.
+#[cfg(feature = "parallel")]
+fn par_of(pool: Option<&rayon::ThreadPool>, threads: usize) -> ChunkPar<'_> {
+    let threads = match (pool, threads) {
+        (Some(p), _) => p.current_num_threads().max(1),
+        (None, 0) => rayon::current_num_threads().max(1),
+        _ => 1,
+    };
+    ChunkPar { threads, pool }
+}
+
+/// The threads of a renderer without `parallel`: one.
+#[cfg(not(feature = "parallel"))]
+fn par_of<'p>(_pool: (), _threads: usize) -> ChunkPar<'p> {
+    ChunkPar {
+        threads: 1,
+        pool: core::marker::PhantomData,
+    }
+}
+
+/// Vertices per parallel job of the vertex stage.
+const VERTEX_CHUNK: usize = 8192;
 
 /// Row chunks per thread of a parallel resolve.
 const RESOLVE_CHUNKS_PER_THREAD: usize = 8;
@@ -528,7 +634,7 @@ where
 }
 
 /// The shader of one frame.
-fn make_shader<'a>(
+pub(super) fn make_shader<'a>(
     f: &'a Frame,
     shading: Shading,
     scene: &Scene<'a>,
@@ -592,6 +698,16 @@ fn make_shader<'a>(
         }
     };
     Ok(shader)
+}
+
+/// Every output pixel of the frame.
+fn rect_of(f: &Frame) -> Rect {
+    Rect {
+        x0: 0,
+        y0: 0,
+        x1: f.width,
+        y1: f.height,
+    }
 }
 
 const EMPTY_RECT: Rect = Rect {
