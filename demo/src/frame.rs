@@ -1,5 +1,5 @@
-//! The one place that calls the renderer (`shlight_raster::render`): relight, rasterize,
-//! resolve, PNG-encode, each timed.
+//! The one place that calls the renderer (`shlight_raster::render`): relight, then the fused
+//! tiled rasterize + resolve ([`Renderer::draw`]), then PNG-encode, each timed.
 
 use shlight_raster::raster::RasterStats;
 use shlight_raster::render::{RenderError, RenderOptions, Renderer, Scene};
@@ -13,10 +13,9 @@ pub(crate) struct Frame {
     pub stats: RasterStats,
     /// Seconds in [`Renderer::relight`].
     pub relight: f64,
-    /// Seconds in [`Renderer::rasterize`].
-    pub raster: f64,
-    /// Seconds in [`Renderer::resolve`] (shading, resolve, tone map into the pixmap).
-    pub resolve: f64,
+    /// Seconds in [`Renderer::draw`]: binning, rasterization and resolve (shading, tone map
+    /// into the pixmap), fused tile by tile.
+    pub draw: f64,
     /// Seconds encoding the PNG.
     pub png_encode: f64,
 }
@@ -38,11 +37,10 @@ pub(crate) fn render(options: RenderOptions, scene: &Scene<'_>) -> Result<Frame,
     renderer.relight(scene).map_err(FrameError::Render)?;
     let relight = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let stats = renderer.rasterize(scene).map_err(FrameError::Render)?;
-    let raster = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let pixmap = renderer.resolve(scene).map_err(FrameError::Render)?;
-    let resolve = t.elapsed().as_secs_f64();
+    renderer.draw(scene).map_err(FrameError::Render)?;
+    let draw = t.elapsed().as_secs_f64();
+    let stats = renderer.stats();
+    let pixmap = renderer.pixmap();
     let t = Instant::now();
     let png = pixmap
         .encode_png()
@@ -52,8 +50,7 @@ pub(crate) fn render(options: RenderOptions, scene: &Scene<'_>) -> Result<Frame,
         png,
         stats,
         relight,
-        raster,
-        resolve,
+        draw,
         png_encode,
     })
 }

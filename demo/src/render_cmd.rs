@@ -88,8 +88,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         FrameError::Encode(m) => CliError::failure(format!("PNG encoding: {m}")),
     })?;
     times.push("relight", Phase::Seconds(frame.relight));
-    times.push("raster", Phase::Seconds(frame.raster));
-    times.push("resolve", Phase::Seconds(frame.resolve));
+    times.push("raster+resolve", Phase::Seconds(frame.draw));
     let t = Instant::now();
     crate::fsutil::write_atomic(&args.out, &frame.png).map_err(CliError::failure)?;
     times.push(

@@ -13,7 +13,7 @@ use shlight_core::light::{GRACE_CATHEDRAL, Light};
 use shlight_core::{Sh, ShRgb, Vec3, Zh};
 use shlight_raster::raster::{Camera, Cull, RasterStats};
 use shlight_raster::render::{
-    Background, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
+    Background, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
 };
 use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
 use shlight_raster::{BuildOptions, Mesh, MeshData};
@@ -335,6 +335,20 @@ fn relight_and_resolve_after_render_equals_render() {
         .unwrap()
         .clone();
     assert!(again.data() == fresh.data(), "relit frame differs");
+
+    // `draw` is `render` without its relight: before any relight it is out of order; after
+    // one, the same pixmap and counts as `render`.
+    let mut d = Renderer::new(o).unwrap();
+    assert_eq!(d.draw(&scene(&l2)).err(), Some(RenderError::OutOfOrder));
+    d.relight(&scene(&l2)).unwrap();
+    let drawn = d.draw(&scene(&l2)).unwrap().clone();
+    assert!(
+        drawn.data() == fresh.data(),
+        "relight + draw differs from render"
+    );
+    let mut f = Renderer::new(o).unwrap();
+    f.render(&scene(&l2)).unwrap();
+    assert_eq!(d.stats(), f.stats());
 }
 
 /// Bits of a radiance array, for exact comparison.

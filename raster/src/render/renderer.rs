@@ -532,6 +532,18 @@ impl Renderer {
     /// As the three phases.
     pub fn render(&mut self, scene: &Scene<'_>) -> Result<&Pixmap, RenderError> {
         self.relight(scene)?;
+        self.draw(scene)
+    }
+
+    /// [`Renderer::render`] without its [`Renderer::relight`]: the fused, tiled rasterization
+    /// and resolve of `scene` under the light of the last relight (for timing the two apart,
+    /// or for drawing again after moving nothing but the camera). The same pixmap and
+    /// [`Renderer::stats`] as [`Renderer::rasterize`] followed by [`Renderer::resolve`].
+    ///
+    /// # Errors
+    /// [`RenderError::OutOfOrder`] unless `scene`'s mesh was relit last; otherwise as
+    /// [`Renderer::rasterize`] and [`Renderer::resolve`].
+    pub fn draw(&mut self, scene: &Scene<'_>) -> Result<&Pixmap, RenderError> {
         self.bin(scene)?;
         self.resolve(scene)
     }
