@@ -3,7 +3,7 @@
 use super::output::Display;
 use super::relight::{Par as ChunkPar, RELIGHT_CHUNK, exit_radiance_chunk, for_chunks};
 use super::resolve::{Resolve, VisView, background_pixels};
-use super::shade::{PixelMono, PixelRgb, Shader};
+use super::shade::make_shader;
 use super::{
     Background, Frame, Rays, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading,
     key,
@@ -11,7 +11,6 @@ use super::{
 use crate::Vec3;
 use crate::raster::pipeline::{self, PVert, Pipe};
 use crate::raster::{Mat4, RasterError, RasterStats, Rect, Viewport, VisibilityBuffer};
-use crate::transfer::Transfer;
 use alloc::vec::Vec;
 use shlight_core::ShRgb;
 use shlight_core::irradiance::IrradianceMatrix;
@@ -645,73 +644,6 @@ where
     job(0, depth, tri, bary)
 }
 
-/// The shader of one frame.
-pub(super) fn make_shader<'a>(
-    f: &'a Frame,
-    shading: Shading,
-    scene: &Scene<'a>,
-) -> Result<Shader<'a>, RenderError> {
-    let tris = scene.mesh.triangles();
-    let albedo = scene.mesh.albedo();
-    let nv = scene.mesh.vertex_count();
-    let check = |n: usize| {
-        if n == nv {
-            Ok(())
-        } else {
-            Err(RenderError::TransferVertices {
-                mesh: nv,
-                transfer: n,
-            })
-        }
-    };
-    let shader = match shading {
-        Shading::Vertex => Shader::Vertex {
-            tris,
-            radiance: &f.radiance,
-        },
-        Shading::Pixel => match scene.transfer {
-            SceneTransfer::None => return Err(RenderError::MissingTransfer(shading)),
-            SceneTransfer::Order2(t) => {
-                check(t.vertex_count())?;
-                pixel_shader(
-                    tris,
-                    t,
-                    &f.light9,
-                    albedo,
-                    Shader::PixelMono9,
-                    Shader::PixelRgb9,
-                )
-            }
-            SceneTransfer::Order3(t) => {
-                check(t.vertex_count())?;
-                pixel_shader(
-                    tris,
-                    t,
-                    &f.light16,
-                    albedo,
-                    Shader::PixelMono16,
-                    Shader::PixelRgb16,
-                )
-            }
-        },
-        Shading::Irradiance => Shader::Irradiance {
-            tris,
-            normals: &f.normals,
-            albedo,
-            matrices: &f.irradiance,
-        },
-        Shading::Normals => Shader::Normals {
-            tris,
-            normals: &f.normals,
-        },
-        Shading::Depth => {
-            let (a, b, near, far) = f.depth_view;
-            Shader::Depth { a, b, near, far }
-        }
-    };
-    Ok(shader)
-}
-
 /// Every output pixel of the frame.
 fn rect_of(f: &Frame) -> Rect {
     Rect {
@@ -749,33 +681,4 @@ fn band_rows(height: u32, bands: usize, align: u32) -> u32 {
     let b = u32::try_from(bands).unwrap_or(u32::MAX).max(1);
     let r = height.div_ceil(b).max(1);
     r.div_ceil(align).saturating_mul(align).max(1)
-}
-
-fn pixel_shader<'a, const N: usize>(
-    tris: &'a [[u32; 3]],
-    t: &'a Transfer<N>,
-    light: &'a ShRgb<N>,
-    albedo: Option<&'a [[f32; 3]]>,
-    mono: fn(PixelMono<'a, N>) -> Shader<'a>,
-    rgb: fn(PixelRgb<'a, N>) -> Shader<'a>,
-) -> Shader<'a> {
-    match (t.mono(), t.rgb()) {
-        (Some(transfer), _) => mono(PixelMono {
-            tris,
-            transfer,
-            light,
-            albedo,
-        }),
-        (None, Some(transfer)) => rgb(PixelRgb {
-            tris,
-            transfer,
-            light,
-        }),
-        (None, None) => mono(PixelMono {
-            tris,
-            transfer: &[],
-            light,
-            albedo,
-        }),
-    }
 }

@@ -1,7 +1,9 @@
 //! Shading of one visibility-buffer sample: what the triangle under it shows at its
 //! barycentrics.
 
+use super::{Frame, RenderError, Scene, SceneTransfer, Shading};
 use crate::Vec3;
+use crate::transfer::Transfer;
 use shlight_core::irradiance::IrradianceMatrix;
 use shlight_core::{Sh, ShRgb};
 
@@ -185,5 +187,102 @@ impl Shader<'_> {
     /// Whether values are display values (debug views: no exposure or tone map).
     pub(crate) fn is_debug(&self) -> bool {
         matches!(self, Self::Normals { .. } | Self::Depth { .. })
+    }
+}
+
+/// The shader of one frame.
+pub(super) fn make_shader<'a>(
+    f: &'a Frame,
+    shading: Shading,
+    scene: &Scene<'a>,
+) -> Result<Shader<'a>, RenderError> {
+    let tris = scene.mesh.triangles();
+    let albedo = scene.mesh.albedo();
+    let nv = scene.mesh.vertex_count();
+    let check = |n: usize| {
+        if n == nv {
+            Ok(())
+        } else {
+            Err(RenderError::TransferVertices {
+                mesh: nv,
+                transfer: n,
+            })
+        }
+    };
+    let shader = match shading {
+        Shading::Vertex => Shader::Vertex {
+            tris,
+            radiance: &f.radiance,
+        },
+        Shading::Pixel => match scene.transfer {
+            SceneTransfer::None => return Err(RenderError::MissingTransfer(shading)),
+            SceneTransfer::Order2(t) => {
+                check(t.vertex_count())?;
+                pixel_shader(
+                    tris,
+                    t,
+                    &f.light9,
+                    albedo,
+                    Shader::PixelMono9,
+                    Shader::PixelRgb9,
+                )
+            }
+            SceneTransfer::Order3(t) => {
+                check(t.vertex_count())?;
+                pixel_shader(
+                    tris,
+                    t,
+                    &f.light16,
+                    albedo,
+                    Shader::PixelMono16,
+                    Shader::PixelRgb16,
+                )
+            }
+        },
+        Shading::Irradiance => Shader::Irradiance {
+            tris,
+            normals: &f.normals,
+            albedo,
+            matrices: &f.irradiance,
+        },
+        Shading::Normals => Shader::Normals {
+            tris,
+            normals: &f.normals,
+        },
+        Shading::Depth => {
+            let (a, b, near, far) = f.depth_view;
+            Shader::Depth { a, b, near, far }
+        }
+    };
+    Ok(shader)
+}
+
+/// The per-pixel shader of an order-`N` transfer, mono or RGB.
+fn pixel_shader<'a, const N: usize>(
+    tris: &'a [[u32; 3]],
+    t: &'a Transfer<N>,
+    light: &'a ShRgb<N>,
+    albedo: Option<&'a [[f32; 3]]>,
+    mono: fn(PixelMono<'a, N>) -> Shader<'a>,
+    rgb: fn(PixelRgb<'a, N>) -> Shader<'a>,
+) -> Shader<'a> {
+    match (t.mono(), t.rgb()) {
+        (Some(transfer), _) => mono(PixelMono {
+            tris,
+            transfer,
+            light,
+            albedo,
+        }),
+        (None, Some(transfer)) => rgb(PixelRgb {
+            tris,
+            transfer,
+            light,
+        }),
+        (None, None) => mono(PixelMono {
+            tris,
+            transfer: &[],
+            light,
+            albedo,
+        }),
     }
 }

@@ -8,7 +8,7 @@
 //! the same fragment on ties), and the resolve of a pixel reads only that pixel's samples.
 
 use super::resolve::{Resolve, Target, VisView};
-use super::{RenderError, Renderer, Scene, key, renderer::make_shader};
+use super::{RenderError, Renderer, Scene, key, shade::make_shader};
 use crate::raster::pipeline::{Pipe, TileGrid};
 use crate::raster::{RasterStats, Rect, draw_visibility_tile};
 use alloc::vec;
