@@ -513,3 +513,58 @@ fn dragons_at_1080p_tiled_equal_phased() {
         }
     }
 }
+
+/// The one-sample, colour-background fast path of the resolve (16-pixel chunks, a padded last
+/// chunk) against the general per-sample path, which a gradient background takes: with the
+/// gradient's two ends equal, every covered pixel must have the same code, bit for bit, for
+/// every shading mode and at widths that leave every remainder of the chunk size.
+#[test]
+fn one_sample_fast_path_equals_the_general_path() {
+    let mesh = Mesh::bunny();
+    let t = du_transfer::<16>(&mesh);
+    let l = light();
+    let scene = Scene {
+        mesh: &mesh,
+        transfer: SceneTransfer::Order3(&t),
+        light: &l,
+        albedo: [0.8; 3],
+    };
+    let c = [0.05, 0.06, 0.08];
+    let mut covered_pixels = 0usize;
+    for (w, h) in [(97, 61), (128, 64), (143, 80)] {
+        for shading in [
+            Shading::Vertex,
+            Shading::Pixel,
+            Shading::Irradiance,
+            Shading::Normals,
+            Shading::Depth,
+        ] {
+            let mut o = RenderOptions::framing(&mesh, w, h).unwrap();
+            o.shading = shading;
+            o.tonemap = ToneMap::Aces;
+            o.ssaa = 1;
+            let draw = |background| {
+                let mut o = o;
+                o.background = background;
+                let mut r = Renderer::new(o).unwrap();
+                r.relight(&scene).unwrap();
+                r.rasterize(&scene).unwrap();
+                let px = r.resolve(&scene).unwrap().clone();
+                let depth = r.visibility().depth().to_vec();
+                (px, depth)
+            };
+            let (fast, depth) = draw(Background::Color(c));
+            let (general, _) = draw(Background::Gradient { top: c, bottom: c });
+            for (i, (a, b)) in fast.pixels().iter().zip(general.pixels()).enumerate() {
+                if depth[i] < 1.0 {
+                    covered_pixels += 1;
+                    assert_eq!(a, b, "{shading:?} {w}x{h}: pixel {i}");
+                }
+            }
+        }
+    }
+    assert!(
+        covered_pixels > 10_000,
+        "only {covered_pixels} covered pixels compared"
+    );
+}

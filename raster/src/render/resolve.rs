@@ -284,15 +284,45 @@ impl Resolve<'_> {
             let Some(mid) = row.get_mut(cx0 - x0..cx1 - x0) else {
                 continue;
             };
-            let chunks = mid
-                .chunks_mut(CHUNK)
-                .zip(dr.chunks(CHUNK).zip(tr.chunks(CHUNK)).zip(br.chunks(CHUNK)));
-            for (px, ((dc, tc), bc)) in chunks {
+            let mut px_rest = mid;
+            let (mut dr, mut tr, mut br) = (dr, tr, br);
+            while !px_rest.is_empty() {
+                let k = px_rest.len().min(CHUNK);
+                let (px, p_next) = px_rest.split_at_mut(k);
+                px_rest = p_next;
+                // Fixed-size views of the chunk (a short last chunk is padded with uncovered
+                // samples), so the loops below carry no bounds checks.
+                let (mut dpad, mut tpad, mut bpad) =
+                    ([1.0f32; CHUNK], [0u32; CHUNK], [[0.0f32; 2]; CHUNK]);
+                let (dc, tc, bc): (&[f32; CHUNK], &[u32; CHUNK], &[[f32; 2]; CHUNK]) = match (
+                    dr.first_chunk::<CHUNK>(),
+                    tr.first_chunk::<CHUNK>(),
+                    br.first_chunk::<CHUNK>(),
+                ) {
+                    (Some(d), Some(t), Some(b)) if k == CHUNK => (d, t, b),
+                    _ => {
+                        for (o, i) in dpad.iter_mut().zip(dr.iter().take(k)) {
+                            *o = *i;
+                        }
+                        for (o, i) in tpad.iter_mut().zip(tr.iter().take(k)) {
+                            *o = *i;
+                        }
+                        for (o, i) in bpad.iter_mut().zip(br.iter().take(k)) {
+                            *o = *i;
+                        }
+                        (&dpad, &tpad, &bpad)
+                    }
+                };
+                dr = dr.get(k..).unwrap_or(&[]);
+                tr = tr.get(k..).unwrap_or(&[]);
+                br = br.get(k..).unwrap_or(&[]);
                 let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
                 let mut any = false;
-                for (i, ((&dv, &tv), &[b1, b2])) in dc.iter().zip(tc).zip(bc).enumerate() {
-                    if dv < 1.0 && i < CHUNK {
-                        let v = shade(tv, [1.0 - b1 - b2, b1, b2], dv);
+                for i in 0..CHUNK {
+                    let dv = dc[i];
+                    if dv < 1.0 {
+                        let [b1, b2] = bc[i];
+                        let v = shade(tc[i], [1.0 - b1 - b2, b1, b2], dv);
                         lin[0][i] = v[0];
                         lin[1][i] = v[1];
                         lin[2][i] = v[2];
@@ -310,8 +340,9 @@ impl Resolve<'_> {
                 for (l, c) in lin.iter().zip(&mut code) {
                     d.srgb.encode_chunk(l, c);
                 }
-                for (i, p) in px.iter_mut().enumerate().take(CHUNK) {
-                    *p = opaque([code[0][i], code[1][i], code[2][i]]);
+                let [r, g, b] = &code;
+                for (p, ((&r, &g), &b)) in px.iter_mut().zip(r.iter().zip(g).zip(b)) {
+                    *p = opaque([r, g, b]);
                 }
             }
         }
