@@ -59,8 +59,9 @@
 //! second-order term in the pixel's angular size; without supersampling the two are the
 //! same).
 //!
-//! [`Renderer::render`] runs phases 2 and 3 fused, tile by tile (see there): the same pixmap
-//! and counts, without the full-size visibility buffer.
+//! [`Renderer::render`] runs phase 1, then phases 2 and 3 fused, tile by tile (see there): the
+//! same pixmap and counts, without the full-size visibility buffer; [`Renderer::draw`] is the
+//! fused part alone (after a [`Renderer::relight`]).
 //!
 //! ## Threads
 //! With the `parallel` feature, `threads` row bands are rasterized and resolved in parallel
