@@ -7,7 +7,7 @@
 //! `P_0..P_3`, so the reconstruction equals `f` up to rounding.
 
 use super::FigureError;
-use super::plot::{self, Axes, GREY, PALETTE, Style};
+use super::plot::{self, Axes, GREY, PALETTE};
 use shlight_core::legendre::legendre_p;
 use shlight_core::quadrature::gauss_legendre;
 use tiny_skia::Pixmap;
@@ -57,13 +57,10 @@ pub fn reconstruct(c: &[f64; 4], x: f64) -> f64 {
 /// # Errors
 /// [`FigureError`] for a bad size or a font failure.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, height) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 1  Legendre projection and reconstruction of f(x) = 1.75x³ + 0.6x² + 0.21x − 0.06",
-        &s,
     )?;
     let c = coefficients();
     let (top, bottom) = (s.px(120.0), height as f32 - s.px(95.0));

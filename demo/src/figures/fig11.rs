@@ -16,7 +16,7 @@
 //! and the ACES tone map at exposure [`EXPOSURE`] EV, 2× supersampling, on a grey background.
 
 use super::FigureError;
-use super::plot::{self, GREY, INK, Style};
+use super::plot::{self, GREY, INK};
 use super::text::{self, Anchor};
 use super::view3d;
 use shlight_core::ShRgb;
@@ -133,13 +133,10 @@ pub fn paste(pm: &mut Pixmap, panel: &Pixmap, x: f32, y: f32) {
 /// # Errors
 /// [`FigureError`] for a bad size, a font failure, or a failed precompute or render.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, _) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Figs. 11–12  Diffuse transfer: unshadowed, shadowed, interreflected",
-        &s,
     )?;
     let bunny = Mesh::bunny();
     let coloured = bunny_with_albedo()?;

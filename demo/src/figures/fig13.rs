@@ -11,7 +11,7 @@
 
 use super::FigureError;
 use super::fig11;
-use super::plot::{self, GREY, INK, Style};
+use super::plot::{self, GREY, INK};
 use super::text::{self, Anchor};
 use shlight_core::sky::{SolarTime, SunPosition};
 use shlight_raster::Mesh;
@@ -49,13 +49,10 @@ pub fn sun_at(time: &str) -> Result<SunPosition, FigureError> {
 /// # Errors
 /// [`FigureError`] for a bad size, a font failure, or a failed precompute, sky or render.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, _) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 13  A day/night strip: one transfer, the sky light per time of day",
-        &s,
     )?;
     let bunny = Mesh::bunny();
     let ds = fig11::transfer(&bunny, TransferOptions::shadowed())?;

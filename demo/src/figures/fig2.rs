@@ -3,7 +3,7 @@
 //! Condon–Shortley phase, as everywhere in shlight: `P_1^1 = +√(1 − x²)`).
 
 use super::FigureError;
-use super::plot::{self, Axes, PALETTE, Style};
+use super::plot::{self, Axes, PALETTE};
 use shlight_core::legendre::legendre_p;
 use tiny_skia::Pixmap;
 
@@ -48,13 +48,10 @@ pub fn range(l: u32) -> (f64, f64) {
 /// # Errors
 /// [`FigureError`] for a bad size or a font failure.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, height) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 2  Associated Legendre polynomials Pₗᵐ(x), bands l = 0…3 (no Condon–Shortley phase)",
-        &s,
     )?;
     let (pw, ph) = (s.px(380.0), (height as f32 - s.px(370.0)) / 2.0);
     for l in 0..BANDS {

@@ -5,7 +5,7 @@
 //! in `[0, ¾]`.
 
 use super::FigureError;
-use super::plot::{self, INK, Style};
+use super::plot::{self, INK};
 use super::text::{self, Anchor};
 use super::view3d::{self, SphereGrid, Surface};
 use shlight_core::Vec3;
@@ -38,13 +38,10 @@ fn t(v: f64) -> f64 {
 /// # Errors
 /// [`FigureError`] for a bad size, a font or a rasterizer failure.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, _) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 4  A spherical function f(θ, φ) = ¼ (cos³(6φ) + sin⁴θ + 1)",
-        &s,
     )?;
     let grid = SphereGrid::new(120, 240);
     let colour = |d: Vec3| view3d::colour_map_linear(t(f(d)));

@@ -4,7 +4,7 @@
 //! [`shlight_core::eval::eval3`] (no Condon–Shortley phase, flat index `l(l+1) + m`).
 
 use super::FigureError;
-use super::plot::{self, INK, Style};
+use super::plot::{self, INK};
 use super::text::{self, Anchor};
 use super::view3d::{self, NEGATIVE, POSITIVE, SphereGrid, Surface};
 use shlight_core::Vec3;
@@ -51,13 +51,10 @@ pub fn label(l: u32, m: i32) -> String {
 /// # Errors
 /// [`FigureError`] for a bad size, a font or a rasterizer failure.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, height) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 6  The 16 SH basis functions of order 3: lobes of radius |yₗᵐ(ω)|, (l, m) below each",
-        &s,
     )?;
     let grid = SphereGrid::new(64, 128);
     let lobes: Vec<(u32, i32, Surface)> = (0..4u32)

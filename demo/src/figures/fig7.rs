@@ -13,7 +13,7 @@
 //! `|f̃(ω)|`, green positive and red negative, all at one scale.
 
 use super::FigureError;
-use super::plot::{self, Axes, GREY, INK, PALETTE, Style};
+use super::plot::{self, Axes, GREY, INK, PALETTE};
 use super::text::{self, Anchor};
 use super::view3d::{self, NEGATIVE, POSITIVE, SphereGrid, Surface};
 use shlight_core::project::project_quadrature;
@@ -90,13 +90,10 @@ fn sign_surface(grid: &SphereGrid, g: &Sh3) -> Surface {
 /// # Errors
 /// [`FigureError`] for a bad size, a font or a rasterizer failure.
 pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
-    let mut pm = plot::canvas(
+    let (mut pm, s, height) = plot::figure(
         width,
-        height,
+        ASPECT,
         "Fig. 7  Band-limited expansions of a step (a 50° cap) at orders n = 0…3, and Hanning-windowed",
-        &s,
     )?;
     let p = projection();
     let (blue, orange) = (PALETTE[0], PALETTE[1]);

@@ -20,7 +20,7 @@
 //! as black.
 
 use super::FigureError;
-use super::plot::{self, GREY, INK, Style};
+use super::plot::{self, GREY, INK};
 use super::text::{self, Anchor};
 use shlight_core::sky::{SkyModel, SkyParams, SunPosition};
 use shlight_raster::env::latlong::direction_to_uv;
@@ -168,8 +168,6 @@ pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
 /// # Errors
 /// [`FigureError`] for a bad size, a font failure, or a file that cannot be loaded.
 pub fn draw_from(width: u32, source: &Source) -> Result<Pixmap, FigureError> {
-    let s = Style::for_width(width);
-    let height = (width as f32 * ASPECT).round() as u32;
     let (env, what) = match source {
         Source::BuiltIn => (
             builtin_sky(BUILTIN_WIDTH)?,
@@ -197,7 +195,7 @@ pub fn draw_from(width: u32, source: &Source) -> Result<Pixmap, FigureError> {
             )
         ),
     };
-    let mut pm = plot::canvas(width, height, &title, &s)?;
+    let (mut pm, s, _) = plot::figure(width, ASPECT, &title)?;
     let p = env.project::<16>();
     let gap = s.px(20.0);
     let pw = (((width as f32 - s.px(40.0) - 2.0 * gap) / 3.0) as u32) & !1;

@@ -92,6 +92,18 @@ pub fn canvas(width: u32, height: u32, title: &str, style: &Style) -> Result<Pix
     Ok(pm)
 }
 
+/// A figure's canvas `width` pixels wide: the [`Style`] for that width, the height
+/// `width · aspect` (rounded), and the [`canvas`] of that size with `title`.
+///
+/// # Errors
+/// As [`canvas`].
+pub fn figure(width: u32, aspect: f32, title: &str) -> Result<(Pixmap, Style, u32), FigureError> {
+    let s = Style::for_width(width);
+    let height = (width as f32 * aspect).round() as u32;
+    let pm = canvas(width, height, title, &s)?;
+    Ok((pm, s, height))
+}
+
 fn paint(c: Rgb8) -> Paint<'static> {
     let mut p = Paint::default();
     p.set_color_rgba8(c[0], c[1], c[2], 255);
