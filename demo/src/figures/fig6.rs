@@ -83,30 +83,13 @@ pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
         )?;
     }
     let y = height as f32 - s.px(22.0);
-    let x = plot::swatch(
+    view3d::sign_legend(
         &mut pm,
         &s,
         s.px(30.0),
         y,
-        view3d::to_srgb8(POSITIVE),
-        "yₗᵐ > 0",
-    )?;
-    let x = plot::swatch(
-        &mut pm,
-        &s,
-        x + s.px(30.0),
-        y,
-        view3d::to_srgb8(NEGATIVE),
-        "yₗᵐ < 0",
-    )?;
-    text::draw(
-        &mut pm,
+        ["yₗᵐ > 0", "yₗᵐ < 0"],
         "z up, seen from (1, −1.6, 0.75); one scale for all lobes (max |y| = 1 cell)",
-        x + s.px(40.0),
-        y,
-        s.small(),
-        Anchor::Left,
-        plot::GREY,
     )?;
     Ok(pm)
 }

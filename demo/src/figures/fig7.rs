@@ -207,30 +207,13 @@ pub fn draw(width: u32) -> Result<Pixmap, FigureError> {
         )?;
     }
     let y = height as f32 - s.px(16.0);
-    let x = plot::swatch(
+    view3d::sign_legend(
         &mut pm,
         &s,
         s.px(60.0),
         y,
-        view3d::to_srgb8(POSITIVE),
-        "f̃ > 0",
-    )?;
-    let x = plot::swatch(
-        &mut pm,
-        &s,
-        x + s.px(30.0),
-        y,
-        view3d::to_srgb8(NEGATIVE),
-        "f̃ < 0 (ringing)",
-    )?;
-    text::draw(
-        &mut pm,
+        ["f̃ > 0", "f̃ < 0 (ringing)"],
         "spheres: radius |f̃(ω)|, z up, one scale; min = lowest value on the slice",
-        x + s.px(40.0),
-        y,
-        s.small(),
-        Anchor::Left,
-        GREY,
     )?;
     Ok(pm)
 }

@@ -367,3 +367,31 @@ pub fn colour_map(t: f64) -> [u8; 3] {
 pub fn colour_map_linear(t: f64) -> [f32; 3] {
     colour_map(t).map(|c| srgb_to_linear(f64::from(c) / 255.0) as f32)
 }
+
+/// The legend of a sign-coloured figure at baseline `y` from `x`: a [`POSITIVE`] and a
+/// [`NEGATIVE`] swatch labelled `labels`, then a grey `note`.
+///
+/// # Errors
+/// [`FigureError::Font`] if the font fails.
+pub fn sign_legend(
+    pm: &mut Pixmap,
+    s: &super::plot::Style,
+    x: f32,
+    y: f32,
+    labels: [&str; 2],
+    note: &str,
+) -> Result<(), FigureError> {
+    use super::plot;
+    use super::text::{self, Anchor};
+    let x = plot::swatch(pm, s, x, y, to_srgb8(POSITIVE), labels[0])?;
+    let x = plot::swatch(pm, s, x + s.px(30.0), y, to_srgb8(NEGATIVE), labels[1])?;
+    text::draw(
+        pm,
+        note,
+        x + s.px(40.0),
+        y,
+        s.small(),
+        Anchor::Left,
+        plot::GREY,
+    )
+}
