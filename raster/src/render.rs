@@ -102,6 +102,20 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+/// The rasterizer over renderer `$r`'s projected vertices, for viewport `$vp` and triangles
+/// `$tris` (a macro rather than a method, so that it borrows only those fields).
+macro_rules! pipe {
+    ($r:expr, $vp:expr, $tris:expr) => {
+        crate::raster::pipeline::Pipe {
+            vp: $vp,
+            cull: $r.options.cull,
+            positions: &$r.clip,
+            verts: &$r.verts,
+            triangles: $tris,
+        }
+    };
+}
+
 mod output;
 mod relight;
 mod renderer;

@@ -9,7 +9,7 @@ use super::{
     key,
 };
 use crate::Vec3;
-use crate::raster::pipeline::{self, PVert, Pipe};
+use crate::raster::pipeline::{self, PVert};
 use crate::raster::{Mat4, RasterError, RasterStats, Rect, Viewport, VisibilityBuffer};
 use alloc::vec::Vec;
 use shlight_core::ShRgb;
@@ -271,20 +271,10 @@ impl Renderer {
     /// # Errors
     /// [`RenderError::OutOfOrder`] if [`Renderer::relight`] did not succeed for this mesh.
     pub fn rasterize(&mut self, scene: &Scene<'_>) -> Result<RasterStats, RenderError> {
-        self.rasterized = None;
         let mesh = scene.mesh;
-        if self.relit != Some(key(mesh)) {
-            return Err(RenderError::OutOfOrder);
-        }
-        self.vertex_stage(mesh);
+        self.start_drawing(mesh)?;
         let vp = self.vis.viewport();
-        let pipe = Pipe {
-            vp,
-            cull: self.options.cull,
-            positions: &self.clip,
-            verts: &self.verts,
-            triangles: mesh.triangles(),
-        };
+        let pipe = pipe!(self, vp, mesh.triangles());
         let bands = self.bands();
         let par = Par {
             bands,
@@ -356,6 +346,17 @@ impl Renderer {
     }
 
     /// Clip-space positions and projected vertices of `mesh` (in parallel chunks).
+    /// The start of [`Renderer::rasterize`] and of the binning: forget the last
+    /// rasterization, check that `mesh` was relit last, run the vertex stage.
+    pub(super) fn start_drawing(&mut self, mesh: &crate::Mesh) -> Result<(), RenderError> {
+        self.rasterized = None;
+        if self.relit != Some(key(mesh)) {
+            return Err(RenderError::OutOfOrder);
+        }
+        self.vertex_stage(mesh);
+        Ok(())
+    }
+
     pub(super) fn vertex_stage(&mut self, mesh: &crate::Mesh) {
         let m = self.mvp;
         let par = par_of(pool!(self), self.options.threads);
@@ -478,13 +479,7 @@ impl Renderer {
         let full;
         let vis = if self.binned {
             let vp = self.vis.viewport();
-            let pipe = Pipe {
-                vp,
-                cull: self.options.cull,
-                positions: &self.clip,
-                verts: &self.verts,
-                triangles: scene.mesh.triangles(),
-            };
+            let pipe = pipe!(self, vp, scene.mesh.triangles());
             let mut v = VisibilityBuffer::new(vp);
             let rect = Rect {
                 x0: 0,

@@ -9,7 +9,7 @@
 
 use super::resolve::{Resolve, Target, VisView};
 use super::{RenderError, Renderer, Scene, key, shade::make_shader};
-use crate::raster::pipeline::{Pipe, TileGrid};
+use crate::raster::pipeline::TileGrid;
 use crate::raster::{RasterStats, Rect, draw_visibility_tile};
 use alloc::vec;
 use alloc::vec::Vec;
@@ -58,12 +58,8 @@ impl Renderer {
     /// The vertex stage and the binning of `render`: clip-space positions, projected
     /// vertices, and per tile the triangles that may cover it. Sets the counts.
     pub(super) fn bin(&mut self, scene: &Scene<'_>) -> Result<RasterStats, RenderError> {
-        self.rasterized = None;
         let mesh = scene.mesh;
-        if self.relit != Some(key(mesh)) {
-            return Err(RenderError::OutOfOrder);
-        }
-        self.vertex_stage(mesh);
+        self.start_drawing(mesh)?;
         let vp = self.vis.viewport();
         let grid = TileGrid::new(vp, TILE_W_LOG2, TILE_H_LOG2);
         let tris = mesh.triangles();
@@ -77,13 +73,7 @@ impl Renderer {
         for b in &mut self.bins {
             b.clear();
         }
-        let pipe = Pipe {
-            vp,
-            cull: self.options.cull,
-            positions: &self.clip,
-            verts: &self.verts,
-            triangles: tris,
-        };
+        let pipe = pipe!(self, vp, tris);
         let job = |c: usize, bins: &mut [Vec<u32>]| {
             let first = c.saturating_mul(per).min(tris.len());
             let last = first.saturating_add(per).min(tris.len());
@@ -130,13 +120,7 @@ impl Renderer {
         let f = &self.frame;
         let shader = make_shader(f, self.options.shading, scene)?;
         let vp = self.vis.viewport();
-        let pipe = Pipe {
-            vp,
-            cull: self.options.cull,
-            positions: &self.clip,
-            verts: &self.verts,
-            triangles: scene.mesh.triangles(),
-        };
+        let pipe = pipe!(self, vp, scene.mesh.triangles());
         let s = f.ssaa.max(1);
         let nt = grid.len();
         let chunks = self.bins.len() / nt.max(1);
