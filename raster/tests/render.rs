@@ -5,39 +5,17 @@
 #[path = "common/scenes.rs"]
 mod scenes;
 
+use scenes::{du_transfer, info};
+
 use shlight_core::light::{GRACE_CATHEDRAL, Light};
-use shlight_core::{Sh, ShRgb, Vec3, Zh};
+use shlight_core::{ShRgb, Vec3};
 use shlight_raster::Mesh;
 use shlight_raster::raster::{CameraError, Mat4, RasterError};
 use shlight_raster::render::{
     Background, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading, SrgbEncoder,
     ToneMap, srgb_encode_f64, srgb_u8_reference,
 };
-use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
-
-/// The exact unshadowed transfer of every vertex (its clamped cosine, rotated).
-fn du_transfer<const N: usize>(mesh: &Mesh) -> Transfer<N>
-where
-    Sh<N>: shlight_core::Basis,
-{
-    let t = mesh
-        .normals()
-        .iter()
-        .map(|&n| Zh::clamped_cosine().rotate_to(n).unwrap())
-        .collect();
-    Transfer::from_parts(info(mesh, TransferKind::Unshadowed), TransferData::Mono(t)).unwrap()
-}
-
-fn info(mesh: &Mesh, kind: TransferKind) -> TransferInfo {
-    TransferInfo {
-        kind,
-        bounces: 0,
-        samples: 0,
-        seed: 0,
-        ray_offset: 0.0,
-        mesh_hash: mesh.content_hash(),
-    }
-}
+use shlight_raster::transfer::{Transfer, TransferData, TransferKind};
 
 /// An interreflected-looking three-channel transfer: the DU one tinted per channel.
 fn rgb_transfer(mesh: &Mesh) -> Transfer<16> {

@@ -9,37 +9,19 @@ mod common;
 #[path = "common/scenes.rs"]
 mod scenes;
 
+use scenes::du_transfer;
+
 use shlight_core::light::{GRACE_CATHEDRAL, Light};
-use shlight_core::{Sh, ShRgb, Vec3, Zh};
+use shlight_core::{ShRgb, Vec3};
 use shlight_raster::raster::{Camera, Cull, RasterStats};
 use shlight_raster::render::{
     Background, RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
 };
-use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
+use shlight_raster::transfer::{Transfer, TransferData, TransferKind};
 use shlight_raster::{BuildOptions, Mesh, MeshData};
 
 /// Largest difference allowed between a tiled and a phased pixmap, in 8-bit codes: none.
 const PIXEL_CODE_TOLERANCE: u8 = 0;
-
-fn du_transfer<const N: usize>(mesh: &Mesh) -> Transfer<N>
-where
-    Sh<N>: shlight_core::Basis,
-{
-    let t = mesh
-        .normals()
-        .iter()
-        .map(|&n| Zh::clamped_cosine().rotate_to(n).unwrap())
-        .collect();
-    let info = TransferInfo {
-        kind: TransferKind::Unshadowed,
-        bounces: 0,
-        samples: 0,
-        seed: 0,
-        ray_offset: 0.0,
-        mesh_hash: mesh.content_hash(),
-    };
-    Transfer::from_parts(info, TransferData::Mono(t)).unwrap()
-}
 
 fn light() -> ShRgb<16> {
     let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();

@@ -1,7 +1,9 @@
-//! Small test meshes for the transfer tests: a UV sphere with poles, a tessellated cube, a floor
-//! with a box standing on it.
+//! Small test meshes for the transfer and render tests: a UV sphere with poles, a tessellated
+//! cube, a floor with a box standing on it; and the exact unshadowed transfer of a mesh.
 #![allow(dead_code)] // each test file uses a different subset
 
+use shlight_core::{Basis, Sh, Zh};
+use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
 use shlight_raster::{BuildOptions, Mesh, MeshData, Vec3};
 
 /// A unit UV sphere: `stacks` bands of latitude, `slices` of longitude, one vertex at each pole
@@ -180,4 +182,31 @@ pub fn neighbours(mesh: &Mesh) -> Vec<Vec<u32>> {
         v.dedup();
     }
     n
+}
+
+/// The exact unshadowed transfer of every vertex of `mesh` (its clamped cosine, rotated to the
+/// normal), without tracing a ray.
+pub fn du_transfer<const N: usize>(mesh: &Mesh) -> Transfer<N>
+where
+    Sh<N>: Basis,
+{
+    let t = mesh
+        .normals()
+        .iter()
+        .map(|&n| Zh::clamped_cosine().rotate_to(n).unwrap())
+        .collect();
+    Transfer::from_parts(info(mesh, TransferKind::Unshadowed), TransferData::Mono(t)).unwrap()
+}
+
+/// The header of a transfer of `kind` for `mesh` made without tracing (no bounces, samples,
+/// seed or ray offset).
+pub fn info(mesh: &Mesh, kind: TransferKind) -> TransferInfo {
+    TransferInfo {
+        kind,
+        bounces: 0,
+        samples: 0,
+        seed: 0,
+        ray_offset: 0.0,
+        mesh_hash: mesh.content_hash(),
+    }
 }
