@@ -17,17 +17,7 @@ use std::process::{Command, Output};
 const RADIANCE_TOL: f32 = 1e-6;
 
 mod common;
-use common::{TempDir, shlight_in, stderr, stdout};
-
-fn assert_ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        stdout(o),
-        stderr(o)
-    );
-}
+use common::{TempDir, assert_ok, shlight_in, stderr, stdout};
 
 /// Whether the output is the skeleton renderer's refusal; prints SKIPPED if so.
 fn renderer_missing(test: &str, o: &Output) -> bool {

@@ -6,7 +6,7 @@
 
 use shlight_core::{Mat3, Sh, ShRgb, Vec3};
 use shlight_demo::irradiance_cmd::{FILES, GAP};
-use shlight_demo::light_spec::{self, clamp_summary};
+use shlight_demo::light_spec::clamp_summary;
 use shlight_demo::setup::Order;
 use shlight_raster::TexelReport;
 use shlight_raster::env::{LatLong, RgbImage, latlong, load_latlong, save_hdr};
@@ -14,7 +14,11 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{TempDir, shlight_in as shlight, stderr, stdout};
+use common::{TempDir, assert_ok, max_diff, shlight_in as shlight, stderr, stdout};
+
+fn spec_radiance(spec: &str) -> ShRgb<16> {
+    common::radiance(spec, Order::Three, None)
+}
 
 /// The projection's midpoint error bound for a map of `height` rows whose values and basis
 /// functions are at most 1 in size (`|y_lm| ≤ 0.75` for `l ≤ 3`), plus `f32` rounding of the
@@ -49,16 +53,6 @@ const DIRECTION_TOL: f64 = 1e-4;
 /// `8.7e-3` (order 3), `8.2e-3` (order 2).
 const RECON_REL_TOL: f32 = 2.0 / 128.0;
 
-fn assert_ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        stdout(o),
-        stderr(o)
-    );
-}
-
 /// Exit code `code` and one stderr line containing every needle.
 fn assert_fails(o: &Output, code: i32, needles: &[&str]) {
     let err = stderr(o);
@@ -92,24 +86,6 @@ fn furnace_map(dir: &TempDir, name: &str, w: u32, h: u32) -> PathBuf {
     let p = dir.join(name);
     save_hdr(&p, &RgbImage::new(w, h, [1.0; 3]).expect("image")).expect("save");
     p
-}
-
-fn spec_radiance(spec: &str) -> ShRgb<16> {
-    light_spec::parse(spec)
-        .unwrap_or_else(|e| panic!("{spec}: {e}"))
-        .radiance(Order::Three, None)
-        .unwrap_or_else(|e| panic!("{spec}: {e}"))
-        .sh
-}
-
-fn max_diff(a: &ShRgb<16>, b: &ShRgb<16>) -> f32 {
-    let mut d = 0.0f32;
-    for (x, y) in a.channels().into_iter().zip(b.channels()) {
-        for (p, q) in x.coeffs.iter().zip(&y.coeffs) {
-            d = d.max((p - q).abs());
-        }
-    }
-    d
 }
 
 /// The angle between two non-zero vectors, in `f64`.

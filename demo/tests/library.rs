@@ -2,6 +2,9 @@
 //! `+` sums, the white furnace, the directional convention, windowing), argument parsing and
 //! the camera built from the flags.
 
+mod common;
+use common::{max_diff, radiance};
+
 use shlight_core::irradiance::irradiance_at_rgb;
 use shlight_core::light::GRACE_CATHEDRAL;
 use shlight_core::window::{WindowKind, sphere_min};
@@ -17,24 +20,6 @@ const COEFF_TOL: f32 = 1e-5;
 
 // ---------------------------------------------------------------------------------------
 // The light-spec parser
-
-fn radiance(spec: &str, order: Order, window: Option<WindowKind>) -> ShRgb<16> {
-    light_spec::parse(spec)
-        .unwrap_or_else(|e| panic!("{spec}: {e}"))
-        .radiance(order, window)
-        .unwrap_or_else(|e| panic!("{spec}: {e}"))
-        .sh
-}
-
-fn max_diff(a: &ShRgb<16>, b: &ShRgb<16>) -> f32 {
-    let mut d = 0.0f32;
-    for (x, y) in a.channels().into_iter().zip(b.channels()) {
-        for (p, q) in x.coeffs.iter().zip(&y.coeffs) {
-            d = d.max((p - q).abs());
-        }
-    }
-    d
-}
 
 #[test]
 fn white_furnace_ambient_one_is_l00_sqrt_4pi() {

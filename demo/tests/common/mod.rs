@@ -1,6 +1,11 @@
-//! What the binary tests share: a temporary directory per test and running `shlight` in it.
+//! What the demo tests share: a temporary directory per test, running `shlight` in it and
+//! checking its exit, and the radiance of a light spec.
 #![allow(dead_code, reason = "each test binary uses its own subset")]
 
+use shlight_core::ShRgb;
+use shlight_core::window::WindowKind;
+use shlight_demo::light_spec;
+use shlight_demo::setup::Order;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -53,4 +58,36 @@ pub fn stdout(o: &Output) -> String {
 
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Asserts that `shlight` succeeded, printing its exit status and both streams if not.
+pub fn assert_ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status,
+        stdout(o),
+        stderr(o)
+    );
+}
+
+/// The world radiance of light spec `spec` at `order` with `window` (panics naming the spec
+/// if it does not parse or project).
+pub fn radiance(spec: &str, order: Order, window: Option<WindowKind>) -> ShRgb<16> {
+    light_spec::parse(spec)
+        .unwrap_or_else(|e| panic!("{spec}: {e}"))
+        .radiance(order, window)
+        .unwrap_or_else(|e| panic!("{spec}: {e}"))
+        .sh
+}
+
+/// The largest coefficient difference of two RGB functions.
+pub fn max_diff(a: &ShRgb<16>, b: &ShRgb<16>) -> f32 {
+    let mut d = 0.0f32;
+    for (x, y) in a.channels().into_iter().zip(b.channels()) {
+        for (p, q) in x.coeffs.iter().zip(&y.coeffs) {
+            d = d.max((p - q).abs());
+        }
+    }
+    d
 }
