@@ -338,15 +338,11 @@ fn parse_env(term: &str, rest: Option<&str>) -> Result<EnvTerm, String> {
 /// ```
 #[must_use]
 pub fn clamp_summary(report: &TexelReport) -> String {
-    let kinds: Vec<String> = [
+    let kinds = crate::setup::nonzero_counts(&[
         (report.negative, "negative"),
         (report.nan, "NaN"),
         (report.infinite, "infinite"),
-    ]
-    .iter()
-    .filter(|(n, _)| *n > 0)
-    .map(|(n, what)| format!("{n} {what}"))
-    .collect();
+    ]);
     let n = report.clamped();
     let plural = if n == 1 { "" } else { "s" };
     match kinds.as_slice() {

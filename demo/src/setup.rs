@@ -174,17 +174,28 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError
         .map_err(|e| CliError::failure(format!("cannot start the thread pool: {e}")))
 }
 
+/// `"N what"` for each count of `counts` that is not zero, in order.
+pub(crate) fn nonzero_counts(counts: &[(u64, &str)]) -> Vec<String> {
+    counts
+        .iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, what)| format!("{n} {what}"))
+        .collect()
+}
+
 /// Prints what was loaded: `mesh: <source>: V vertices, T triangles`, and how many
 /// degenerate triangles the loader dropped and how many repeated ones it kept, if any.
 pub fn print_mesh(common: &Common, prepared: &Prepared) {
-    let notes: Vec<String> = [
-        (prepared.dropped_triangles, "degenerate triangles dropped"),
-        (prepared.duplicate_triangles, "repeated triangles kept"),
-    ]
-    .iter()
-    .filter(|(n, _)| *n > 0)
-    .map(|(n, what)| format!("{n} {what}"))
-    .collect();
+    let notes = nonzero_counts(&[
+        (
+            prepared.dropped_triangles as u64,
+            "degenerate triangles dropped",
+        ),
+        (
+            prepared.duplicate_triangles as u64,
+            "repeated triangles kept",
+        ),
+    ]);
     let dropped = if notes.is_empty() {
         String::new()
     } else {
