@@ -424,7 +424,22 @@ impl Pipe<'_> {
         let stride = band.stride;
         let bx0 = band.x0 as usize;
         let step = [ea[0] * SUB, ea[1] * SUB];
+        // Wide triangles: each edge's bound on a row's pixels, an exact quotient stepped
+        // from row to row (no division per row).
+        let mut bounds = [EdgeBound::default(); 3];
+        if !narrow {
+            let ys = row0 * SUB + half;
+            for k in 0..3 {
+                let k_at = eb[k] * (ys - eo[k].1) - ea[k] * eo[k].0;
+                bounds[k] = EdgeBound::new(ea[k], eb[k], bias[k] - k_at - ea[k] * half);
+            }
+        }
         for py in row0..=row1 {
+            if !narrow && py > row0 {
+                for b in &mut bounds {
+                    b.next_row();
+                }
+            }
             let ys = py * SUB + half;
             let mut lo = col0;
             let mut hi = col1;
@@ -454,19 +469,26 @@ impl Pipe<'_> {
                     e[2] += st[2];
                 }
             } else {
-                for k in 0..3 {
+                for (k, b) in bounds.iter().enumerate() {
                     let a = ea[k];
-                    // A·(px·SUB + half) + K ≥ bias ⇔ A·SUB·px ≥ bias − K − A·half
-                    let rhs = bias[k] - k_at[k] - a * half;
-                    let st = a * SUB;
-                    if st > 0 {
-                        lo = lo.max(ceil_div_pos(rhs, st));
-                    } else if st < 0 {
-                        hi = hi.min(floor_div_pos(-rhs, -st));
-                    } else if rhs > 0 {
+                    if a > 0 {
+                        lo = lo.max(-b.q);
+                    } else if a < 0 {
+                        hi = hi.min(b.q);
+                    } else if b.q < 0 {
                         lo = 1;
                         hi = 0;
                     }
+                    debug_assert_eq!(b.q, {
+                        // The direct bound: A·(px·SUB + half) + K ≥ bias ⇔
+                        // A·SUB·px ≥ rhs = bias − K − A·half.
+                        let rhs = bias[k] - k_at[k] - a * half;
+                        match a.signum() {
+                            1 => -ceil_div_pos(rhs, a * SUB),
+                            -1 => floor_div_pos(-rhs, -a * SUB),
+                            _ => -rhs,
+                        }
+                    });
                 }
             }
             if lo > hi {
@@ -547,6 +569,53 @@ pub(crate) fn floor_div(a: i64, b: i64) -> i64 {
         q - 1
     } else {
         q
+    }
+}
+
+/// One edge's bound on the pixels of a row of a wide triangle, stepped row by row.
+///
+/// The pixel `px` of a row is inside the edge when `A·SUB·px ≥ rhs` (`rhs = bias − K − A·half`,
+/// see [`Pipe::scan`]); from one row to the next `rhs` falls by `B·SUB`. Kept as
+/// `q = ⌊−rhs / d⌋` with `d = |A|·SUB` (`d = 1` when `A = 0`) and the remainder, so that the
+/// bound is `px ≥ −q` for `A > 0`, `px ≤ q` for `A < 0`, and, for `A = 0`, no pixel when
+/// `q < 0`: exactly the quotients [`ceil_div_pos`] and [`floor_div_pos`] give, one division
+/// per triangle instead of one per row.
+#[derive(Clone, Copy, Default)]
+struct EdgeBound {
+    q: i64,
+    /// `−rhs − q·d`, in `0..d`.
+    rem: i64,
+    d: i64,
+    /// `B·SUB = cq·d + cr`, `cr` in `0..d`.
+    cq: i64,
+    cr: i64,
+}
+
+impl EdgeBound {
+    #[inline]
+    fn new(a: i64, b: i64, rhs: i64) -> Self {
+        let d = if a == 0 { 1 } else { a.abs() * SUB };
+        let v = -rhs;
+        let q = floor_div_pos(v, d);
+        let c = b * SUB;
+        let cq = floor_div_pos(c, d);
+        Self {
+            q,
+            rem: v - q * d,
+            d,
+            cq,
+            cr: c - cq * d,
+        }
+    }
+
+    /// The next row: `−rhs` grows by `B·SUB`.
+    #[inline(always)]
+    fn next_row(&mut self) {
+        self.q += self.cq;
+        self.rem += self.cr;
+        let carry = i64::from(self.rem >= self.d);
+        self.q += carry;
+        self.rem -= carry * self.d;
     }
 }
 

@@ -17,6 +17,28 @@ pub(super) fn opaque(c: [u8; 3]) -> PremultipliedColorU8 {
     tiny_skia::ColorU8::from_rgba(c[0], c[1], c[2], 255).premultiply()
 }
 
+/// Tone map and encode [`CHUNK`] linear values per channel (in place: they become display
+/// values) and write the first `px.len()` (at most [`CHUNK`]) as opaque pixels: per value
+/// the same as `opaque(d.encode(d.tone(..)))`.
+#[inline(always)]
+pub(super) fn encode_chunk(
+    d: &Display,
+    mut lin: [&mut [f32; CHUNK]; 3],
+    px: &mut [PremultipliedColorU8],
+) {
+    let mut code = [[0u8; CHUNK]; 3];
+    for l in &mut lin {
+        d.tonemap.apply_chunk(d.scale, l);
+    }
+    for (l, c) in lin.iter().zip(&mut code) {
+        d.srgb.encode_chunk(l, c);
+    }
+    let [r, g, b] = &code;
+    for (p, ((&r, &g), &b)) in px.iter_mut().zip(r.iter().zip(g).zip(b)) {
+        *p = opaque([r, g, b]);
+    }
+}
+
 /// The background pixel (colour) and per-row gradient pixels.
 pub(super) fn background_pixels(
     o: &RenderOptions,
@@ -137,7 +159,12 @@ pub(super) struct Target<'o> {
 impl Target<'_> {
     /// Pixels `x0..x1` of row `y` (`None` outside `out`).
     #[inline]
-    fn row(&mut self, y: usize, x0: usize, x1: usize) -> Option<&mut [PremultipliedColorU8]> {
+    pub(super) fn row(
+        &mut self,
+        y: usize,
+        x0: usize,
+        x1: usize,
+    ) -> Option<&mut [PremultipliedColorU8]> {
         let r = y.checked_sub(self.y0)?.checked_mul(self.stride)?;
         self.out.get_mut(r.checked_add(x0)?..r.checked_add(x1)?)
     }
@@ -333,17 +360,8 @@ impl Resolve<'_> {
                     px.fill(f.bg_pixel);
                     continue;
                 }
-                for c in &mut lin {
-                    d.tonemap.apply_chunk(d.scale, c);
-                }
-                let mut code = [[0u8; CHUNK]; 3];
-                for (l, c) in lin.iter().zip(&mut code) {
-                    d.srgb.encode_chunk(l, c);
-                }
-                let [r, g, b] = &code;
-                for (p, ((&r, &g), &b)) in px.iter_mut().zip(r.iter().zip(g).zip(b)) {
-                    *p = opaque([r, g, b]);
-                }
+                let [r, g, b] = &mut lin;
+                encode_chunk(d, [r, g, b], px);
             }
         }
     }
