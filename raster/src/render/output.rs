@@ -299,6 +299,12 @@ mod tests {
             TONE_INPUT_MAX,
             f32::MIN_POSITIVE,
             f32::MAX,
+            f32::from_bits(1),
+            f32::from_bits(0x0000_ffff),
+            -f32::from_bits(1),
+            next_down(TONE_INPUT_MAX),
+            next_up(TONE_INPUT_MAX),
+            f32::from_bits(0x7fc0_0001),
         ];
         let mut s: u32 = 0x9e37_79b9;
         for _ in 0..200_000 {
