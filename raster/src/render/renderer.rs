@@ -22,10 +22,15 @@ macro_rules! pool {
         #[cfg(feature = "parallel")]
         let p = $r.pool.as_ref();
         #[cfg(not(feature = "parallel"))]
-        let p = ();
+        let p = NoPool;
         p
     }};
 }
+
+/// The pool of a renderer without `parallel`: none.
+#[cfg(not(feature = "parallel"))]
+#[derive(Clone, Copy)]
+struct NoPool;
 
 fn finite3(c: &[f32; 3]) -> bool {
     c.iter().all(|v| v.is_finite())
@@ -578,7 +583,7 @@ fn par_of(pool: Option<&rayon::ThreadPool>, threads: usize) -> ChunkPar<'_> {
 
 /// The threads of a renderer without `parallel`: one.
 #[cfg(not(feature = "parallel"))]
-fn par_of<'p>(_pool: (), _threads: usize) -> ChunkPar<'p> {
+fn par_of<'p>(_pool: NoPool, _threads: usize) -> ChunkPar<'p> {
     ChunkPar {
         threads: 1,
         pool: core::marker::PhantomData,
