@@ -117,6 +117,7 @@ macro_rules! pipe {
 }
 
 mod output;
+mod par;
 mod relight;
 mod renderer;
 mod resolve;

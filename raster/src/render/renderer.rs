@@ -1,7 +1,10 @@
-//! The [`Renderer`]'s three phases, and the helpers that run them in bands.
+//! The [`Renderer`]'s three phases (the thread splits are in `par`).
 
 use super::output::Display;
-use super::relight::{Par as ChunkPar, RELIGHT_CHUNK, exit_radiance_chunk, for_chunks};
+#[cfg(not(feature = "parallel"))]
+use super::par::NoPool;
+use super::par::{band_rows, for_chunks, par_of, run_bands};
+use super::relight::{RELIGHT_CHUNK, exit_radiance_chunk};
 use super::resolve::{Resolve, VisView, background_pixels};
 use super::shade::make_shader;
 use super::{
@@ -26,11 +29,6 @@ macro_rules! pool {
         p
     }};
 }
-
-/// The pool of a renderer without `parallel`: none.
-#[cfg(not(feature = "parallel"))]
-#[derive(Clone, Copy)]
-struct NoPool;
 
 fn finite3(c: &[f32; 3]) -> bool {
     c.iter().all(|v| v.is_finite())
@@ -280,14 +278,8 @@ impl Renderer {
         self.start_drawing(mesh)?;
         let vp = self.vis.viewport();
         let pipe = pipe!(self, vp, mesh.triangles());
-        let bands = self.bands();
-        let par = Par {
-            bands,
-            #[cfg(feature = "parallel")]
-            pool: self.pool.as_ref(),
-            #[cfg(not(feature = "parallel"))]
-            pool: core::marker::PhantomData,
-        };
+        let par = par_of(pool!(self), self.options.threads);
+        let bands = par.threads;
         let width = vp.width() as usize;
         let h = vp.height();
         let (depth, tri, bary) = self.vis.parts_mut();
@@ -570,79 +562,11 @@ impl Renderer {
     }
 }
 
-/// The threads of `pool` / `threads` (as [`Renderer::bands`]), borrowing only the pool.
-#[cfg(feature = "parallel")]
-fn par_of(pool: Option<&rayon::ThreadPool>, threads: usize) -> ChunkPar<'_> {
-    let threads = match (pool, threads) {
-        (Some(p), _) => p.current_num_threads().max(1),
-        (None, 0) => rayon::current_num_threads().max(1),
-        _ => 1,
-    };
-    ChunkPar { threads, pool }
-}
-
-/// The threads of a renderer without `parallel`: one.
-#[cfg(not(feature = "parallel"))]
-fn par_of<'p>(_pool: NoPool, _threads: usize) -> ChunkPar<'p> {
-    ChunkPar {
-        threads: 1,
-        pool: core::marker::PhantomData,
-    }
-}
-
 /// Vertices per parallel job of the vertex stage.
 const VERTEX_CHUNK: usize = 8192;
 
 /// Row chunks per thread of a parallel resolve.
 const RESOLVE_CHUNKS_PER_THREAD: usize = 8;
-
-/// How bands run: their number and the pool (none: rayon's current one).
-#[derive(Clone, Copy)]
-struct Par<'p> {
-    bands: usize,
-    #[cfg(feature = "parallel")]
-    pool: Option<&'p rayon::ThreadPool>,
-    #[cfg(not(feature = "parallel"))]
-    pool: core::marker::PhantomData<&'p ()>,
-}
-
-/// Run `job(band, depth, tri, bary)` over bands of `n` samples; the stats of band 0 (every
-/// band counts every triangle the same way).
-fn run_bands<J>(
-    par: Par<'_>,
-    depth: &mut [f32],
-    tri: &mut [u32],
-    bary: &mut [[f32; 2]],
-    n: usize,
-    job: J,
-) -> RasterStats
-where
-    J: Fn(usize, &mut [f32], &mut [u32], &mut [[f32; 2]]) -> RasterStats + Sync + Send,
-{
-    #[cfg(feature = "parallel")]
-    {
-        let n = n.max(1);
-        use rayon::prelude::*;
-        if par.bands > 1 {
-            let mut run = move || {
-                depth
-                    .par_chunks_mut(n)
-                    .zip(tri.par_chunks_mut(n))
-                    .zip(bary.par_chunks_mut(n))
-                    .enumerate()
-                    .map(|(b, ((d, t), w))| job(b, d, t, w))
-                    .collect::<Vec<_>>()
-            };
-            let all = match par.pool {
-                Some(p) => p.install(run),
-                None => run(),
-            };
-            return all.first().copied().unwrap_or_default();
-        }
-    }
-    let _ = (par.bands, par.pool, n);
-    job(0, depth, tri, bary)
-}
 
 /// Every output pixel of the frame.
 fn rect_of(f: &Frame) -> Rect {
@@ -674,11 +598,4 @@ fn union(a: Rect, b: Rect) -> Rect {
             y1: a.y1.max(b.y1),
         },
     }
-}
-
-/// Rows per band: `height / bands` rounded up to a multiple of `align`.
-fn band_rows(height: u32, bands: usize, align: u32) -> u32 {
-    let b = u32::try_from(bands).unwrap_or(u32::MAX).max(1);
-    let r = height.div_ceil(b).max(1);
-    r.div_ceil(align).saturating_mul(align).max(1)
 }
