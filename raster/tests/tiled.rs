@@ -550,3 +550,54 @@ fn one_sample_fast_path_equals_the_general_path() {
         "only {covered_pixels} covered pixels compared"
     );
 }
+
+/// A mesh whose vertices all project below the image (inside the guard band, so inside
+/// every clip plane): the row bands of the phased rasterization are empty, and its counts
+/// must still cover every triangle, the same for every thread count and for `render`.
+/// (Found by the `render` fuzz target: with several threads the empty bands ran no job and
+/// the counts came back zero.)
+#[test]
+fn counts_cover_every_triangle_when_nothing_reaches_the_image() {
+    let mesh = Mesh::new(
+        vec![
+            Vec3::new(-0.5, -3.0, 0.0),
+            Vec3::new(0.5, -3.0, 0.0),
+            Vec3::new(0.0, -2.5, 0.0),
+        ],
+        vec![[0, 1, 2], [0, 2, 1]],
+    )
+    .unwrap();
+    let l = light();
+    let scene = Scene {
+        mesh: &mesh,
+        transfer: SceneTransfer::None,
+        light: &l,
+        albedo: [0.8; 3],
+    };
+    for ssaa in [1, 2] {
+        for threads in [1, 2, 3] {
+            let mut o = RenderOptions::framing(&mesh, 32, 24).unwrap();
+            o.camera = Camera {
+                eye: Vec3::new(0.0, 0.0, 5.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_deg: 40.0,
+                near: 0.1,
+                far: 100.0,
+            };
+            o.shading = Shading::Depth;
+            o.background = Background::Color([0.1, 0.2, 0.3]);
+            o.ssaa = ssaa;
+            o.threads = threads;
+            let mut phased = Renderer::new(o).unwrap();
+            phased.relight(&scene).unwrap();
+            let s = phased.rasterize(&scene).unwrap();
+            let what = format!("ssaa {ssaa}, {threads} threads: {s:?}");
+            let n = mesh.triangle_count();
+            assert_eq!(s.drawn + s.culled + s.outside + s.skipped, n as u64, "{what}");
+            let mut fused = Renderer::new(o).unwrap();
+            fused.render(&scene).unwrap();
+            assert_eq!(fused.stats(), s, "{what}");
+        }
+    }
+}

@@ -74,7 +74,8 @@ pub(super) struct Par<'p> {
 }
 
 /// Run `job(band, depth, tri, bary)` over bands of `n` samples; the stats of band 0 (every
-/// band counts every triangle the same way).
+/// band counts every triangle the same way). Band 0 runs even when the buffers are empty
+/// (no row can be reached): its counts are the frame's.
 pub(super) fn run_bands<J>(
     par: Par<'_>,
     depth: &mut [f32],
@@ -90,7 +91,7 @@ where
     {
         let n = n.max(1);
         use rayon::prelude::*;
-        if par.threads > 1 {
+        if par.threads > 1 && !depth.is_empty() {
             let mut run = move || {
                 depth
                     .par_chunks_mut(n)
