@@ -16,7 +16,8 @@
 //!   centres on the octant's diagonal), and subtrees beyond the best hit are skipped. Both
 //!   use the watertight triangle test of [`crate::ray`], so they give the same answers as
 //!   [`BruteForce`](crate::ray::BruteForce): the same occlusion, the same closest `t` and
-//!   triangle (ties at exactly equal `t` go to the lower triangle index). Single-ray queries
+//!   triangle (ties at exactly equal `t` go to the lower triangle index), up to the one
+//!   exception under *Robust boxes* below (checked by the `rays` fuzz target, `fuzz/`). Single-ray queries
 //!   are specialised per direction octant at compile time.
 //! - **Batches** ([`RayCaster::occluded_batch`], [`RayCaster::closest_hit_batch`]): the rays
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
@@ -24,9 +25,17 @@
 //!   On a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
 //!   this measured about 1.5× faster for occlusion and 1.3× for closest hit; prefer it
 //!   whenever several rays are at hand (e.g. all the rays of one vertex).
-//! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013), boxes are
-//!   padded by `2⁻²⁰` of [`Bvh::offset_scale`], and a ray lying exactly in a box face counts as
-//!   inside, so no triangle that the triangle test would hit is culled by rounding.
+//! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
+//!   for a segment starting behind its origin (`t_min < 0`), by `4γ(3)·|t_min|` more, since
+//!   the relative slack shrinks negative distances — boxes are padded by `2⁻²⁰` of
+//!   [`Bvh::offset_scale`], a ray lying exactly in a box face counts as inside, and boxes are
+//!   pruned against the segment's end or the best hit only beyond `2γ(3)` of it (so a hit
+//!   at exactly the best `t`, a tie, is still found). No triangle is culled by rounding whose
+//!   hit the triangle test puts inside the triangle's box. The one difference from
+//!   [`BruteForce`](crate::ray::BruteForce): where the `f32` triangle test's own rounding puts
+//!   a hit clearly outside the triangle's box — coordinates of very different magnitudes,
+//!   e.g. a sliver 10⁵ times longer than the ray's distance to it, whose `t` is then wrong by
+//!   order 1 — the BVH culls the box, and that (spurious) hit is not reported.
 //! - **Bounded depth**: below depth 32 the split is the SAH one; deeper (only for adversarial
 //!   inputs) nodes are halved by count, so the depth is at most 64 binary levels; traversal
 //!   uses fixed stacks and no allocation (a stack that would overflow, which no real mesh

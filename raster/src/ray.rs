@@ -216,6 +216,14 @@ const GAMMA3: f32 = 3.0 * (f32::EPSILON * 0.5) / (1.0 - 3.0 * (f32::EPSILON * 0.
 /// computed far distance of a box in front of the origin is never below the exact one.
 pub(crate) const BOX_FAR_SLACK: f32 = 2.0 * GAMMA3;
 
+/// For a segment that starts before the origin (`t_min < 0`) the relative slack above works
+/// the wrong way for boxes behind the origin (it moves a negative far distance further from
+/// zero), so the slab test also allows `near ≤ far + 4γ(3)·|t_min|`: the far distances that
+/// matter then lie in `[t_min, 0)`, where a relative error of `γ(3)` in the near and the far
+/// distance and the `2γ(3)` shrinking stay below that. `0` for `t_min ≥ 0` (the usual rays:
+/// the test is then the plain one).
+pub(crate) const BOX_BEHIND_SLACK: f32 = 4.0 * GAMMA3;
+
 /// A valid ray, precomputed for the watertight triangle test and the slab test.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Prepared {
@@ -230,6 +238,9 @@ pub(crate) struct Prepared {
     pub k: [usize; 3],
     /// Shear `[dir[kx] / dir[kz], dir[ky] / dir[kz], 1 / dir[kz]]`.
     pub shear: [f32; 3],
+    /// `BOX_BEHIND_SLACK · |t_min|` when `t_min < 0`, else `0`: added to the far distance of
+    /// every slab test.
+    pub far_slack: f32,
     /// Segment start (exclusive).
     pub t_min: f32,
     /// Segment end (exclusive).
@@ -265,9 +276,22 @@ impl Prepared {
             inv_far: inv.map(|i| i * (1.0 + BOX_FAR_SLACK)),
             k: [kx, ky, kz],
             shear: [d[kx] / dz, d[ky] / dz, 1.0 / dz],
+            far_slack: if ray.t_min < 0.0 {
+                BOX_BEHIND_SLACK * -ray.t_min
+            } else {
+                0.0
+            },
             t_min: ray.t_min,
             t_max: ray.t_max,
         })
+    }
+
+    /// The largest entry distance a box may show and still hold a hit at `t` or before
+    /// (rounding of the slab test: [`BOX_FAR_SLACK`] of `|t|`, plus `far_slack`); boxes
+    /// entered beyond it are skipped. `+∞` stays `+∞`.
+    #[inline(always)]
+    pub fn reach(&self, t: f32) -> f32 {
+        t + BOX_FAR_SLACK * t.abs() + self.far_slack
     }
 
     /// The watertight test against triangle `[a, b, c]`. Returns the

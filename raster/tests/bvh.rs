@@ -966,3 +966,117 @@ fn batches_match_single_rays() {
     bvh.occluded_batch(&[], &mut short);
     bvh.closest_hit_batch(&rays, &mut []);
 }
+
+/// The BVH's answers for `r` against the brute-force caster's, bit for bit (single and
+/// batch queries).
+fn assert_bvh_equals_brute_force(mesh: &Mesh, options: &BvhOptions, r: &Ray) {
+    let bvh = Bvh::with_options(mesh, options);
+    let brute = BruteForce::new(mesh);
+    let bits =
+        |h: Option<Hit>| h.map(|h| (h.t.to_bits(), h.triangle, h.u.to_bits(), h.v.to_bits()));
+    assert_eq!(bvh.occluded(r), brute.occluded(r), "occlusion of {r:?}");
+    assert_eq!(
+        bits(bvh.closest_hit(r)),
+        bits(brute.closest_hit(r)),
+        "closest hit of {r:?}"
+    );
+    let (mut occ, mut hit) = ([false], [None]);
+    bvh.occluded_batch(std::slice::from_ref(r), &mut occ);
+    bvh.closest_hit_batch(std::slice::from_ref(r), &mut hit);
+    assert_eq!(occ[0], brute.occluded(r), "batch occlusion of {r:?}");
+    assert_eq!(
+        bits(hit[0]),
+        bits(brute.closest_hit(r)),
+        "batch closest hit of {r:?}"
+    );
+}
+
+/// A segment that starts behind its origin (`t_min < 0`) hits a triangle behind it: the
+/// slab test's relative far slack shrinks a negative far distance, and an absolute slack
+/// of `|t_min|` makes up for it. Found by the `rays` fuzz target (the BVH said "not
+/// occluded").
+#[test]
+fn a_segment_starting_behind_the_origin_finds_the_triangles_there() {
+    let mesh = Mesh::new(
+        vec![
+            Vec3::new(-881_138_600.0, -0.5, -2.0),
+            Vec3::new(-7.5, 7.0, -5.5),
+            Vec3::new(2.0, -3.5, 429_016.03),
+        ],
+        vec![[0, 1, 2]],
+    )
+    .unwrap();
+    let r = Ray::segment(
+        Vec3::new(-5.5, 1.5, 2.734_927_6e28),
+        Vec3::new(2.0, 0.296_920_5, 2.932_800_3e34),
+        -3.0,
+        0.0,
+    );
+    assert!(BruteForce::new(&mesh).occluded(&r));
+    assert_bvh_equals_brute_force(&mesh, &BvhOptions::default(), &r);
+}
+
+/// Two triangles hit at exactly the same `t` (ties go to the lower index) where the entry
+/// distance of the lower one's box rounds above that `t`: the pruning against the best hit
+/// allows for the slab test's rounding. Found by the `rays` fuzz target (the BVH returned
+/// triangle 21 instead of 9).
+#[test]
+fn an_exact_tie_is_found_where_the_box_entry_rounds_above_the_hit() {
+    let v = |x, y, z| Vec3::new(x, y, z);
+    let mesh = Mesh::new(
+        vec![
+            v(2.0, -3.5, 429_016.03),
+            v(-3.5, 1.324_113_5e-28, -4.5),
+            v(6.0, -5.0, -1.974_156_4e-20),
+            v(7.5, -1.435_236_7e-10, -2.0),
+            v(6.5, -7.5, 7.0),
+            v(-7.5, 7.0, -5.5),
+            v(-6.337_63e-21, -6.0, 6.0),
+            v(4.0, -5.200_387e-24, -3.5),
+        ],
+        vec![
+            [1, 5, 7],
+            [1, 4, 3],
+            [4, 2, 6],
+            [2, 6, 5],
+            [7, 2, 4],
+            [1, 5, 3],
+            [6, 0, 2],
+            [4, 0, 5],
+            [2, 5, 6],
+            [5, 3, 6],
+            [5, 0, 2],
+            [0, 7, 2],
+            [1, 2, 5],
+            [1, 0, 2],
+            [3, 6, 5],
+            [4, 2, 3],
+            [1, 6, 3],
+            [4, 6, 1],
+            [7, 6, 4],
+            [4, 2, 1],
+            [5, 7, 2],
+            [4, 3, 1],
+            [1, 0, 2],
+            [7, 2, 1],
+            [3, 1, 5],
+            [1, 0, 6],
+        ],
+    )
+    .unwrap();
+    let r = Ray::segment(
+        Vec3::new(2.0, -1.5, 9.409_811e20),
+        Vec3::new(2.0, 0.0, -2.695_532_2e36),
+        -3.0,
+        5.0,
+    );
+    let options = BvhOptions {
+        max_leaf_size: 2,
+        ..BvhOptions::default()
+    };
+    assert_eq!(
+        BruteForce::new(&mesh).closest_hit(&r).map(|h| h.triangle),
+        Some(9)
+    );
+    assert_bvh_equals_brute_force(&mesh, &options, &r);
+}

@@ -594,7 +594,11 @@ fn counts_cover_every_triangle_when_nothing_reaches_the_image() {
             let s = phased.rasterize(&scene).unwrap();
             let what = format!("ssaa {ssaa}, {threads} threads: {s:?}");
             let n = mesh.triangle_count();
-            assert_eq!(s.drawn + s.culled + s.outside + s.skipped, n as u64, "{what}");
+            assert_eq!(
+                s.drawn + s.culled + s.outside + s.skipped,
+                n as u64,
+                "{what}"
+            );
             let mut fused = Renderer::new(o).unwrap();
             fused.render(&scene).unwrap();
             assert_eq!(fused.stats(), s, "{what}");

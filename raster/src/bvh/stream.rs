@@ -253,7 +253,7 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
     let leaves = leaf_mask(n);
     // Leaves now, near to far.
     for &i in &order {
-        if (hit & leaves) >> i & 1 != 0 && entry[i] <= best.t {
+        if (hit & leaves) >> i & 1 != 0 && entry[i] <= p.reach(best.t) {
             best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
         }
     }
@@ -274,7 +274,7 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
     while sp > 0 {
         sp -= 1;
         let (node, entry) = lane.stack[sp];
-        if entry <= best.t {
+        if entry <= p.reach(best.t) {
             lane.cur = node;
             lane.sp = sp;
             touch(bvh, node);

@@ -4,7 +4,7 @@
 //! `1 / dir`), which picks the near and far slab of every box without a per-node branch.
 
 use super::{Bvh, COUNT_MASK, LEAF, Node, WIDTH};
-use crate::ray::{Hit, Prepared, Ray, TriHit};
+use crate::ray::{BOX_FAR_SLACK, Hit, Prepared, Ray, TriHit};
 
 /// Traversal stack entries. Each level of the tree leaves at most `WIDTH − 1` entries on the
 /// stack, so a tree of depth 32 or less never fills it (real meshes are far shallower: the
@@ -89,7 +89,9 @@ fn slabs(
         tn = if x0 > tn { x0 } else { tn };
         tn = if y0 > tn { y0 } else { tn };
         tn = if z0 > tn { z0 } else { tn };
-        let mut tf = t_max;
+        // A box reaching `t_max` only after rounding still counts (a hit just before the end
+        // of the segment, or at the best hit's exact `t`, in a box whose entry rounds above).
+        let mut tf = t_max + BOX_FAR_SLACK * t_max.abs();
         tf = if x1 < tf { x1 } else { tf };
         tf = if y1 < tf { y1 } else { tf };
         tf = if z1 < tf { z1 } else { tf };
@@ -98,7 +100,7 @@ fn slabs(
     }
     let mut mask = 0u32;
     for i in 0..WIDTH {
-        mask |= u32::from(near[i] <= far[i]) << i;
+        mask |= u32::from(near[i] <= far[i] + p.far_slack) << i;
     }
     (mask, near)
 }
@@ -280,7 +282,7 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
         let leaves = leaf_mask(n);
         // Leaves now, near to far.
         for &i in &order {
-            if (hit & leaves) >> i & 1 != 0 && entry[i] <= best.t {
+            if (hit & leaves) >> i & 1 != 0 && entry[i] <= p.reach(best.t) {
                 best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
             }
         }
@@ -304,7 +306,7 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
         while sp > 0 {
             sp -= 1;
             let (node, entry) = stack[sp];
-            if entry <= best.t {
+            if entry <= p.reach(best.t) {
                 cur = node;
                 continue 'nodes;
             }
