@@ -6,40 +6,13 @@
 //! exactly its single-ray answers, whatever the leaf size.
 #![no_main]
 
+mod bytes;
+
+use bytes::Bytes;
 use libfuzzer_sys::fuzz_target;
+use shlight_raster::Mesh;
 use shlight_raster::bvh::{Bvh, BvhOptions};
 use shlight_raster::ray::{BruteForce, Hit, Ray, RayCaster};
-use shlight_raster::{Mesh, Vec3};
-
-/// Reads the input front to back; zeros once it is used up.
-struct Bytes<'a>(&'a [u8]);
-
-impl Bytes<'_> {
-    fn u8(&mut self) -> u8 {
-        let (b, rest) = self.0.split_first().map_or((0, &[][..]), |(b, r)| (*b, r));
-        self.0 = rest;
-        b
-    }
-    fn f32(&mut self) -> f32 {
-        f32::from_bits(u32::from_le_bytes([
-            self.u8(),
-            self.u8(),
-            self.u8(),
-            self.u8(),
-        ]))
-    }
-    /// Mostly small integers and halves (shared edges, vertices and rays along them),
-    /// sometimes any `f32` bits.
-    fn coord(&mut self) -> f32 {
-        match self.u8() % 4 {
-            0 => self.f32(),
-            _ => f32::from(self.u8() as i8 % 16) / 2.0,
-        }
-    }
-    fn vec3(&mut self) -> Vec3 {
-        Vec3::new(self.coord(), self.coord(), self.coord())
-    }
-}
 
 fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
     h.map(|h| (h.t.to_bits(), h.triangle, h.u.to_bits(), h.v.to_bits()))
@@ -47,13 +20,7 @@ fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
-    let nv = 3 + usize::from(b.u8() % 30);
-    let positions: Vec<Vec3> = (0..nv).map(|_| b.vec3()).collect();
-    let nt = 1 + usize::from(b.u8() % 40);
-    let tris: Vec<[u32; 3]> = (0..nt)
-        .map(|_| [0; 3].map(|_| u32::from(b.u8()) % nv as u32))
-        .collect();
-    let Ok(mesh) = Mesh::new(positions, tris) else {
+    let Some(mesh) = b.mesh(33, 40, 16) else {
         return;
     };
     let options = BvhOptions {
@@ -65,11 +32,11 @@ fuzz_target!(|data: &[u8]| {
     let nr = 1 + usize::from(b.u8() % 24);
     let rays: Vec<Ray> = (0..nr)
         .map(|_| {
-            let (o, d) = (b.vec3(), b.vec3());
+            let (o, d) = (b.vec3(16), b.vec3(16));
             match b.u8() % 3 {
                 0 => Ray::new(o, d),
-                1 => Ray::segment(o, d, b.coord(), b.coord()),
-                _ => Ray::segment(o, d, 0.0, b.coord().abs()),
+                1 => Ray::segment(o, d, b.coord(16), b.coord(16)),
+                _ => Ray::segment(o, d, 0.0, b.coord(16).abs()),
             }
         })
         .collect();

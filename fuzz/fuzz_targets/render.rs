@@ -3,52 +3,18 @@
 //! `rasterize`, `resolve`) bit for bit, whatever the thread count.
 #![no_main]
 
+mod bytes;
+
+use bytes::Bytes;
 use libfuzzer_sys::fuzz_target;
 use shlight_raster::raster::{Camera, Cull};
 use shlight_raster::ray::BruteForce;
 use shlight_raster::render::{Background, RenderOptions, Renderer, Scene, SceneTransfer, Shading};
 use shlight_raster::transfer::{Control, TransferOptions, precompute};
-use shlight_raster::{Mesh, Vec3};
-
-/// Reads the input front to back; zeros once it is used up.
-struct Bytes<'a>(&'a [u8]);
-
-impl Bytes<'_> {
-    fn u8(&mut self) -> u8 {
-        let (b, rest) = self.0.split_first().map_or((0, &[][..]), |(b, r)| (*b, r));
-        self.0 = rest;
-        b
-    }
-    fn f32(&mut self) -> f32 {
-        f32::from_bits(u32::from_le_bytes([
-            self.u8(),
-            self.u8(),
-            self.u8(),
-            self.u8(),
-        ]))
-    }
-    /// A coordinate: mostly small integers and halves (so that vertices, edges and the
-    /// camera line up exactly), sometimes any `f32` bits.
-    fn coord(&mut self) -> f32 {
-        match self.u8() % 4 {
-            0 => self.f32(),
-            _ => f32::from(self.u8() as i8) / 2.0,
-        }
-    }
-    fn vec3(&mut self) -> Vec3 {
-        Vec3::new(self.coord(), self.coord(), self.coord())
-    }
-}
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
-    let nv = 3 + usize::from(b.u8() % 14);
-    let positions: Vec<Vec3> = (0..nv).map(|_| b.vec3()).collect();
-    let nt = 1 + usize::from(b.u8() % 12);
-    let tris: Vec<[u32; 3]> = (0..nt)
-        .map(|_| [0; 3].map(|_| u32::from(b.u8()) % nv as u32))
-        .collect();
-    let Ok(mesh) = Mesh::new(positions, tris) else {
+    let Some(mesh) = b.mesh(17, 12, 127) else {
         return;
     };
     let width = 1 + u32::from(b.u8() % 48);
@@ -58,12 +24,12 @@ fuzz_target!(|data: &[u8]| {
     };
     if b.u8() % 2 == 0 {
         o.camera = Camera {
-            eye: b.vec3(),
-            target: b.vec3(),
-            up: b.vec3(),
+            eye: b.vec3(127),
+            target: b.vec3(127),
+            up: b.vec3(127),
             fov_y_deg: f32::from(b.u8()),
-            near: b.coord().abs(),
-            far: b.coord().abs() * 16.0,
+            near: b.coord(127).abs(),
+            far: b.coord(127).abs() * 16.0,
         };
     }
     o.ssaa = [1, 2, 4][usize::from(b.u8() % 3)];
