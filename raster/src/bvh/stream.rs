@@ -271,10 +271,12 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
         k += ((inner >> i) & 1) as usize;
     }
     sp += k;
+    // No hit changes `best` while popping.
+    let reach = p.reach(best.t);
     while sp > 0 {
         sp -= 1;
         let (node, entry) = lane.stack[sp];
-        if entry <= p.reach(best.t) {
+        if entry <= reach {
             lane.cur = node;
             lane.sp = sp;
             touch(bvh, node);

@@ -303,10 +303,12 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
             k += ((inner >> i) & 1) as usize;
         }
         sp += k;
+        // No hit changes `best` while popping.
+        let reach = p.reach(best.t);
         while sp > 0 {
             sp -= 1;
             let (node, entry) = stack[sp];
-            if entry <= p.reach(best.t) {
+            if entry <= reach {
                 cur = node;
                 continue 'nodes;
             }
