@@ -112,10 +112,15 @@ pub(crate) const WIDTH: usize = 4;
 /// The low bits of a node's `count` entries hold the child's triangle count.
 pub(crate) const COUNT_MASK: u32 = 0xFF;
 
+/// Bits `24..28` of a node's `count[0]` hold its leaf mask: bit `i` set when child `i` is a
+/// leaf (or an empty slot).
+pub(crate) const LEAF_MASK_SHIFT: u32 = 24;
+
 /// A flattened inner node of [`WIDTH`] children: their boxes (`[axis][child]`), and per child
 /// a reference (inner-node index, or [`LEAF`] | first triangle) and a triangle count (low
 /// byte of `count`; 0 for an inner child). Bits 8–15 and 16–23 of `count[k]` hold the visiting
-/// order for direction octants `2k` and `2k + 1` (four 2-bit child indices, nearest first).
+/// order for direction octants `2k` and `2k + 1` (four 2-bit child indices, nearest first);
+/// bits 24–27 of `count[0]` the leaf mask ([`LEAF_MASK_SHIFT`]).
 /// Unused slots are empty leaves with an inverted box, which no ray enters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]

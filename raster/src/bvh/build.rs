@@ -1,6 +1,6 @@
 //! Binned-SAH construction and flattening of a [`Bvh`].
 
-use super::{Bvh, BvhOptions, COUNT_MASK, LEAF, MAX_TRIANGLES, Node, WIDTH};
+use super::{Bvh, BvhOptions, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, MAX_TRIANGLES, Node, WIDTH};
 use crate::Aabb;
 use crate::ray::{corners, offset_scale};
 use alloc::vec;
@@ -174,8 +174,10 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
         count: [0; WIDTH],
     };
     if tris.is_empty() {
+        let mut root = empty_node;
+        set_orders(&mut root);
         return Bvh {
-            nodes: vec![empty_node],
+            nodes: vec![root],
             tris: Vec::new(),
             verts: Vec::new(),
             ids,
@@ -334,6 +336,14 @@ fn set_orders(n: &mut Node) {
             .fold(0u32, |b, (j, &i)| b | (i as u32) << (2 * j));
         n.count[octant >> 1] |= byte << (8 + 8 * (octant & 1));
     }
+    set_leaf_mask(n);
+}
+
+/// Stores which children of `n` are leaves (or empty slots) in `count[0]`'s leaf-mask bits.
+fn set_leaf_mask(n: &mut Node) {
+    let leaves = (0..WIDTH).fold(0u32, |m, i| m | u32::from(n.child[i] & LEAF != 0) << i);
+    let field = ((1 << WIDTH) - 1) << LEAF_MASK_SHIFT;
+    n.count[0] = (n.count[0] & !field) | leaves << LEAF_MASK_SHIFT;
 }
 
 fn set_child(n: &mut Node, side: usize, child: &BuildNode, reference: u32, pad: f32) {
@@ -396,4 +406,38 @@ fn flatten(nodes: &[BuildNode], ni: usize, pad: f32, out: &mut Vec<Node>, empty:
         set_child(&mut out[at], side, &nodes[c], reference, pad);
     }
     depth + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every node's stored leaf mask names exactly its leaf (and empty) children, and the
+    /// orders and counts sharing those words are intact.
+    #[test]
+    fn leaf_masks_match_the_children() {
+        let bunny = crate::Mesh::bunny();
+        for leaf in [1, 4, 8] {
+            let o = BvhOptions {
+                max_leaf_size: leaf,
+                ..BvhOptions::DEFAULT
+            };
+            let bvh = Bvh::with_options(&bunny, &o);
+            let empty = Bvh::from_triangles(&[], &[], &o);
+            for n in bvh.nodes.iter().chain(&empty.nodes) {
+                let mask = super::super::traverse::leaf_mask(n);
+                for i in 0..WIDTH {
+                    assert_eq!(mask >> i & 1 != 0, n.child[i] & LEAF != 0, "{n:?}");
+                    if n.child[i] & LEAF == 0 {
+                        assert_eq!(n.count[i] & COUNT_MASK, 0);
+                    }
+                }
+                for octant in 0..8 {
+                    let mut order = super::super::traverse::visit_order(n, octant);
+                    order.sort_unstable();
+                    assert_eq!(order, [0, 1, 2, 3], "octant {octant} of {n:?}");
+                }
+            }
+        }
+    }
 }

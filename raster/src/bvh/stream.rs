@@ -179,17 +179,7 @@ fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     }
     lane.sp = sp - 1;
     lane.cur = lane.stack[sp - 1];
-    touch(bvh, lane.cur);
     None
-}
-
-/// Loads a word of node `i`, so that a cache miss on it starts now, while the other lanes
-/// work, rather than when this lane next needs the node.
-#[inline(always)]
-fn touch(bvh: &Bvh, i: u32) {
-    if let Some(n) = bvh.nodes.get(i as usize) {
-        core::hint::black_box(n.child[0]);
-    }
 }
 
 pub(super) fn closest_hit_batch(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
@@ -279,7 +269,6 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
         if entry <= reach {
             lane.cur = node;
             lane.sp = sp;
-            touch(bvh, node);
             return false;
         }
     }

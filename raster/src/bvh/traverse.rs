@@ -3,7 +3,7 @@
 //! Each query is specialised at compile time for the ray's direction octant (the signs of
 //! `1 / dir`), which picks the near and far slab of every box without a per-node branch.
 
-use super::{Bvh, COUNT_MASK, LEAF, Node, WIDTH};
+use super::{Bvh, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, Node, WIDTH};
 use crate::ray::{BOX_FAR_SLACK, Hit, Prepared, Ray, TriHit};
 
 /// Traversal stack entries. Each level of the tree leaves at most `WIDTH − 1` entries on the
@@ -23,22 +23,12 @@ fn test_node<const NX: bool, const NY: bool, const NZ: bool>(
     t_min: f32,
     t_max: f32,
 ) -> (u32, [f32; WIDTH]) {
-    let pick = |neg: bool, k: usize| {
-        if neg {
-            (&n.max[k], &n.min[k])
-        } else {
-            (&n.min[k], &n.max[k])
-        }
-    };
-    let (nx, fx) = pick(NX, 0);
-    let (ny, fy) = pick(NY, 1);
-    let (nz, fz) = pick(NZ, 2);
-    slabs(p, [nx, ny, nz], [fx, fy, fz], t_min, t_max)
+    test_node_signs(n, p, [NX, NY, NZ], t_min, t_max)
 }
 
 /// [`test_node`] with the direction signs (`1 / dir < 0` per axis) known at run time only:
-/// the near and far slab of each axis are picked with bit masks rather than branches, so the
-/// four children are still tested in SIMD lanes.
+/// the near and far slab arrays of each axis are picked by reference (a conditional move of
+/// an address, no arithmetic per lane), so the four children are still tested in SIMD lanes.
 #[inline(always)]
 pub(super) fn test_node_signs(
     n: &Node,
@@ -48,19 +38,16 @@ pub(super) fn test_node_signs(
     t_max: f32,
 ) -> (u32, [f32; WIDTH]) {
     let pick = |neg: bool, k: usize| {
-        let m = if neg { u32::MAX } else { 0 };
-        let lo: [f32; WIDTH] = core::array::from_fn(|i| {
-            f32::from_bits((n.max[k][i].to_bits() & m) | (n.min[k][i].to_bits() & !m))
-        });
-        let hi: [f32; WIDTH] = core::array::from_fn(|i| {
-            f32::from_bits((n.min[k][i].to_bits() & m) | (n.max[k][i].to_bits() & !m))
-        });
-        (lo, hi)
+        if neg {
+            (&n.max[k], &n.min[k])
+        } else {
+            (&n.min[k], &n.max[k])
+        }
     };
     let (nx, fx) = pick(neg[0], 0);
     let (ny, fy) = pick(neg[1], 1);
     let (nz, fz) = pick(neg[2], 2);
-    slabs(p, [&nx, &ny, &nz], [&fx, &fy, &fz], t_min, t_max)
+    slabs(p, [nx, ny, nz], [fx, fy, fz], t_min, t_max)
 }
 
 /// The slab test of [`WIDTH`] boxes given their near and far planes per axis.
@@ -105,14 +92,10 @@ fn slabs(
     (mask, near)
 }
 
-/// Bit `i` set when child `i` of `n` is a leaf.
+/// Bit `i` set when child `i` of `n` is a leaf (stored at build time).
 #[inline(always)]
 pub(super) fn leaf_mask(n: &Node) -> u32 {
-    let mut mask = 0u32;
-    for i in 0..WIDTH {
-        mask |= u32::from((n.child[i] as i32) < 0) << i;
-    }
-    mask
+    (n.count[0] >> LEAF_MASK_SHIFT) & ((1 << WIDTH) - 1)
 }
 
 #[inline(always)]
