@@ -271,7 +271,16 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
 
     let mut flat = Vec::with_capacity(nodes.len() / 2 + 1);
     let depth = match nodes[0].children {
-        Some(_) => flatten(&nodes, 0, pad, &mut flat, empty_node),
+        Some(_) => {
+            let tree = Tree {
+                nodes: &nodes,
+                prims: &prims,
+                refs: &refs,
+                pad,
+                empty: empty_node,
+            };
+            flatten(&tree, 0, &mut flat)
+        }
         None => {
             // A root that is one leaf: one inner node with the leaf and an empty child.
             let mut n = empty_node;
@@ -360,23 +369,54 @@ fn set_child(n: &mut Node, side: usize, child: &BuildNode, reference: u32, pad: 
     }
 }
 
+/// What [`flatten`] reads: the binary build tree, the triangles' boxes and the leaf order.
+struct Tree<'a> {
+    nodes: &'a [BuildNode],
+    prims: &'a [Prim],
+    refs: &'a [u32],
+    pad: f32,
+    empty: Node,
+}
+
+impl Tree<'_> {
+    /// A leaf over `count` triangles of the leaf order from `start`, with their box.
+    fn leaf(&self, start: usize, count: usize) -> BuildNode {
+        let mut bounds = Bounds::EMPTY;
+        for &r in self.refs.get(start..start + count).unwrap_or(&[]) {
+            if let Some(p) = self.prims.get(r as usize) {
+                bounds.grow(&p.bounds);
+            }
+        }
+        BuildNode {
+            bounds,
+            start,
+            count,
+            children: None,
+        }
+    }
+}
+
 /// Writes inner build node `ni` and its subtree depth-first into `out`, collapsing binary
 /// levels into nodes of up to [`WIDTH`] children (the largest-area inner child is opened
-/// first); returns the subtree's depth in flattened levels. Recursion depth is bounded by the
-/// tree depth (≤ 64).
-fn flatten(nodes: &[BuildNode], ni: usize, pad: f32, out: &mut Vec<Node>, empty: Node) -> u32 {
+/// first). Slots still free then (every child a leaf) are used by splitting the largest leaf
+/// of two or more triangles in two, so that its triangles are culled by their own boxes in
+/// the same node test instead of all being tested: no extra memory, fewer triangle tests.
+/// Returns the subtree's depth in flattened levels. Recursion depth is bounded by the tree
+/// depth (≤ 64).
+fn flatten(t: &Tree<'_>, ni: usize, out: &mut Vec<Node>) -> u32 {
+    let nodes = t.nodes;
     let Some([l, r]) = nodes[ni].children else {
         return 0;
     };
-    let mut kids = [0usize; WIDTH];
-    kids[0] = l;
-    kids[1] = r;
+    // Each child: its build node, and its index when it is an inner build node.
+    let mut kids = [(nodes[l], Some(l)); WIDTH];
+    kids[1] = (nodes[r], Some(r));
     let mut k = 2;
     while k < WIDTH {
         let mut open: Option<(usize, f64)> = None;
-        for (j, &c) in kids[..k].iter().enumerate() {
-            if nodes[c].children.is_some() {
-                let a = nodes[c].bounds.half_area();
+        for (j, (c, _)) in kids[..k].iter().enumerate() {
+            if c.children.is_some() {
+                let a = c.bounds.half_area();
                 if open.is_none_or(|(_, best)| a > best) {
                     open = Some((j, a));
                 }
@@ -385,25 +425,45 @@ fn flatten(nodes: &[BuildNode], ni: usize, pad: f32, out: &mut Vec<Node>, empty:
         let Some((j, _)) = open else {
             break;
         };
-        let Some([a, b]) = nodes[kids[j]].children else {
+        let Some([a, b]) = kids[j].0.children else {
             break;
         };
-        kids[j] = a;
-        kids[k] = b;
+        kids[j] = (nodes[a], Some(a));
+        kids[k] = (nodes[b], Some(b));
+        k += 1;
+    }
+    while k < WIDTH {
+        let mut split: Option<(usize, f64)> = None;
+        for (j, (c, _)) in kids[..k].iter().enumerate() {
+            if c.children.is_none() && c.count >= 2 {
+                let a = c.bounds.half_area() * c.count as f64;
+                if split.is_none_or(|(_, best)| a > best) {
+                    split = Some((j, a));
+                }
+            }
+        }
+        let Some((j, _)) = split else {
+            break;
+        };
+        let c = kids[j].0;
+        let h = c.count / 2;
+        kids[j] = (t.leaf(c.start, h), None);
+        kids[k] = (t.leaf(c.start + h, c.count - h), None);
         k += 1;
     }
     let at = out.len();
-    out.push(empty);
+    out.push(t.empty);
     let mut depth = 0;
-    for (side, &c) in kids[..k].iter().enumerate() {
-        let reference = if nodes[c].children.is_some() {
-            let r = out.len() as u32;
-            depth = depth.max(flatten(nodes, c, pad, out, empty));
-            r
-        } else {
-            0
+    for (side, (c, index)) in kids[..k].iter().enumerate() {
+        let reference = match (c.children, index) {
+            (Some(_), Some(i)) => {
+                let r = out.len() as u32;
+                depth = depth.max(flatten(t, *i, out));
+                r
+            }
+            _ => 0,
         };
-        set_child(&mut out[at], side, &nodes[c], reference, pad);
+        set_child(&mut out[at], side, c, reference, t.pad);
     }
     depth + 1
 }
@@ -438,6 +498,49 @@ mod tests {
                     assert_eq!(order, [0, 1, 2, 3], "octant {octant} of {n:?}");
                 }
             }
+        }
+    }
+
+    /// The leaves cover every triangle exactly once, each leaf's box holds its triangles'
+    /// corners, and the leaf splitting leaves few slots empty.
+    #[test]
+    fn leaves_partition_the_triangles_inside_their_boxes() {
+        let bunny = crate::Mesh::bunny();
+        for leaf in [1, 2, 4, 8, 16] {
+            let o = BvhOptions {
+                max_leaf_size: leaf,
+                ..BvhOptions::DEFAULT
+            };
+            let bvh = Bvh::with_options(&bunny, &o);
+            let mut seen = vec![0u32; bvh.tris.len()];
+            let (mut slots, mut empty) = (0, 0);
+            for n in &bvh.nodes {
+                for i in 0..WIDTH {
+                    slots += 1;
+                    if n.child[i] & LEAF == 0 {
+                        continue;
+                    }
+                    let count = (n.count[i] & COUNT_MASK) as usize;
+                    empty += usize::from(count == 0);
+                    let start = (n.child[i] & !LEAF) as usize;
+                    let range = start..start + count;
+                    for (s, t) in seen[range.clone()].iter_mut().zip(&bvh.tris[range]) {
+                        *s += 1;
+                        let (a, b, c) = bvh.corners(t).unwrap();
+                        for v in [a, b, c] {
+                            for (k, &x) in v.iter().enumerate() {
+                                assert!(n.min[k][i] <= x && x <= n.max[k][i], "leaf {leaf}");
+                            }
+                        }
+                    }
+                }
+            }
+            assert!(seen.iter().all(|&s| s == 1), "leaf size {leaf}");
+            // (Leaves of one triangle cannot be split: then the slots stay as the SAH left them.)
+            assert!(
+                leaf < 4 || empty * 10 < slots,
+                "leaf size {leaf}: {empty} of {slots} slots empty"
+            );
         }
     }
 }
