@@ -3,11 +3,11 @@
 //! [`Bvh`] is built top-down as a binary tree with the **binned surface area heuristic** (SAH;
 //! 16 bins per axis over the triangle box centres, all three axes tried), then collapsed into
 //! a 4-wide tree (each node takes the largest-area grandchildren until it has four children;
-//! slots still free, where every child is a leaf, go to halves of its largest leaves, so that
-//! those triangles are culled by their own boxes: on the 200k-triangle dragon this leaves 4 %
-//! of the slots empty instead of 24 %) and flattened depth-first into one array of 128-byte nodes that hold their children's
-//! boxes in structure-of-arrays form, so one node fetch decides which of four children a ray
-//! enters with four-lane arithmetic. Triangles are stored in leaf order as vertex indices into
+//! a node whose children are all leaves gives its free slots to halves of its largest leaves,
+//! whose triangles are then culled by their own boxes: on the 200k-triangle dragon 4 % of the
+//! slots stay empty instead of 24 %) and flattened depth-first into one array of 128-byte
+//! nodes that hold their children's boxes in structure-of-arrays form, so one node fetch
+//! decides which of four children a ray enters with four-lane arithmetic. Triangles are stored in leaf order as vertex indices into
 //! a copy of the positions renumbered by first use (12 + 12 bytes per triangle and vertex).
 //!
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
