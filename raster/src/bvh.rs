@@ -13,9 +13,10 @@
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
 //!   input gives the same tree, bit for bit, on every run and platform.
 //! - **Queries** ([`RayCaster`]): any-hit occlusion that stops at the first hit found, and
-//!   closest hit with barycentrics: children are visited nearest first, in an order stored
-//!   per node for each of the eight direction octants (by the projection of the child box
-//!   centres on the octant's diagonal), and subtrees beyond the best hit are skipped. Both
+//!   closest hit with barycentrics: a node's entered leaves are tested first (in child
+//!   order), then its inner children are visited nearest first, in an order stored per node
+//!   for each of the eight direction octants (by the projection of the child box centres on
+//!   the octant's diagonal), and leaves and subtrees beyond the best hit are skipped. Both
 //!   use the watertight triangle test of [`crate::ray`], so they give the same answers as
 //!   [`BruteForce`](crate::ray::BruteForce): the same occlusion, the same closest `t` and
 //!   triangle (ties at exactly equal `t` go to the lower triangle index), up to the one

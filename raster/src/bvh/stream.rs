@@ -241,9 +241,12 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
     let (hit, entry) = test_node_signs(n, p, lane.neg, p.t_min, best.t);
     let order = visit_order(n, lane.octant);
     let leaves = leaf_mask(n);
-    // Leaves now, near to far.
-    for &i in &order {
-        if (hit & leaves) >> i & 1 != 0 && entry[i] <= p.reach(best.t) {
+    // The entered leaves now (in child order: the answer does not depend on it).
+    let mut lm = hit & leaves;
+    while lm != 0 {
+        let i = lm.trailing_zeros() as usize % WIDTH;
+        lm &= lm - 1;
+        if entry[i] <= p.reach(best.t) {
             best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
         }
     }

@@ -263,9 +263,12 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
             usize::from(NX) | usize::from(NY) << 1 | usize::from(NZ) << 2,
         );
         let leaves = leaf_mask(n);
-        // Leaves now, near to far.
-        for &i in &order {
-            if (hit & leaves) >> i & 1 != 0 && entry[i] <= p.reach(best.t) {
+        // The entered leaves now (in child order: the answer does not depend on it).
+        let mut lm = hit & leaves;
+        while lm != 0 {
+            let i = lm.trailing_zeros() as usize % WIDTH;
+            lm &= lm - 1;
+            if entry[i] <= p.reach(best.t) {
                 best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
             }
         }
