@@ -12,7 +12,7 @@ use bytes::Bytes;
 use libfuzzer_sys::fuzz_target;
 use shlight_raster::Mesh;
 use shlight_raster::bvh::{Bvh, BvhOptions};
-use shlight_raster::ray::{BruteForce, Hit, Ray, RayCaster};
+use shlight_raster::ray::{BruteForce, Hit, Ray, RayCaster, offset_scale};
 
 fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
     h.map(|h| (h.t.to_bits(), h.triangle, h.u.to_bits(), h.v.to_bits()))
@@ -104,19 +104,20 @@ fn single(mesh: &Mesh, t: u32) -> BruteForce {
 }
 
 /// Whether the hit point of `h` lies clearly outside its triangle's bounding box: by more
-/// than `4·10⁻⁶` of the largest coordinate involved (the BVH pads its boxes by `2⁻²⁰` of the
-/// mesh's scale, and the hit point itself rounds by an ulp of it).
+/// than half the BVH's box padding (`2⁻²⁰` of the mesh's `offset_scale`, at least 16 ulps of
+/// its largest coordinate; the other half covers the rounding of the padded box and of the
+/// slab test) plus four ulps of the hit point's and the origin's largest coordinate (the
+/// rounding of `origin + t·dir`). A hit that far outside is one the BVH may cull with the
+/// box, wherever the traversal meets it.
 fn off_box(mesh: &Mesh, r: &Ray, h: &Hit) -> bool {
     let t = mesh.triangles()[h.triangle as usize];
     let p = t.map(|i| mesh.positions()[i as usize].to_array());
     let q = (r.origin + r.dir * h.t).to_array();
-    let big = p
+    let big = q
         .iter()
-        .flatten()
-        .chain(&q)
         .chain(&r.origin.to_array())
         .fold(0.0f32, |m, v| m.max(v.abs()));
-    let tol = 4e-6 * big;
+    let tol = 0.5 * offset_scale(&mesh.bounds()) / (1u32 << 20) as f32 + 4.0 * f32::EPSILON * big;
     (0..3).any(|k| {
         let lo = p[0][k].min(p[1][k]).min(p[2][k]) - tol;
         let hi = p[0][k].max(p[1][k]).max(p[2][k]) + tol;

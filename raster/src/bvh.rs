@@ -34,11 +34,13 @@
 //!   [`Bvh::offset_scale`], a ray lying exactly in a box face counts as inside, and boxes are
 //!   pruned against the segment's end or the best hit only beyond `2γ(3)` of it (so a hit
 //!   at exactly the best `t`, a tie, is still found). No triangle is culled by rounding whose
-//!   hit the triangle test puts inside the triangle's box. The one difference from
+//!   hit the triangle test puts inside the triangle's padded box. The one difference from
 //!   [`BruteForce`](crate::ray::BruteForce): where the `f32` triangle test's own rounding puts
-//!   a hit clearly outside the triangle's box — coordinates of very different magnitudes,
+//!   a hit outside the triangle's padded box — coordinates of very different magnitudes,
 //!   e.g. a sliver 10⁵ times longer than the ray's distance to it, whose `t` is then wrong by
-//!   order 1 — the BVH culls the box, and that (spurious) hit is not reported.
+//!   order 1 — the BVH may cull the box and not report that (spurious) hit; whether it does
+//!   depends on where the traversal meets the box (the `rays` fuzz target allows a
+//!   difference only for hits more than half the padding outside the box).
 //! - **Bounded depth**: below depth 32 the split is the SAH one; deeper (only for adversarial
 //!   inputs) nodes are halved by count, so the depth is at most 64 binary levels; traversal
 //!   uses fixed stacks and no allocation (a stack that would overflow, which no real mesh
