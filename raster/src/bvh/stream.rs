@@ -241,7 +241,8 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
     let (hit, entry) = test_node_signs(n, p, lane.neg, p.t_min, best.t);
     let order = visit_order(n, lane.octant);
     let leaves = leaf_mask(n);
-    // The entered leaves now (in child order: the answer does not depend on it).
+    // The entered leaves now, in child order (the answer does not depend on the order, up to
+    // the documented exception: a spurious hit outside its own box).
     let mut lm = hit & leaves;
     while lm != 0 {
         let i = lm.trailing_zeros() as usize % WIDTH;

@@ -263,7 +263,8 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
             usize::from(NX) | usize::from(NY) << 1 | usize::from(NZ) << 2,
         );
         let leaves = leaf_mask(n);
-        // The entered leaves now (in child order: the answer does not depend on it).
+        // The entered leaves now, in child order (the answer does not depend on the order, up
+        // to the documented exception: a spurious hit outside its own box).
         let mut lm = hit & leaves;
         while lm != 0 {
             let i = lm.trailing_zeros() as usize % WIDTH;
