@@ -26,8 +26,8 @@
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
 //!   different rays overlap; the answers are those of the single-ray queries, bit for bit.
 //!   On a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
-//!   this measured about 1.5× faster for occlusion and 1.3× for closest hit; prefer it
-//!   whenever several rays are at hand (e.g. all the rays of one vertex).
+//!   this measured about 1.6× faster for occlusion and 1.45× for closest hit (BENCHMARKS.md);
+//!   prefer it whenever several rays are at hand (e.g. all the rays of one vertex).
 //! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
 //!   for a segment starting behind its origin (`t_min < 0`), by `4γ(3)·|t_min|` more, since
 //!   the relative slack shrinks negative distances — boxes are padded by `2⁻²⁰` of
