@@ -60,8 +60,7 @@ fuzz_target!(|data: &[u8]| {
     ) else {
         return;
     };
-    let light = shlight_raster::core_sh::ShRgb::<16>::default();
-    let mut light = light;
+    let mut light = shlight_raster::core_sh::ShRgb::<16>::default();
     light.r.coeffs[0] = 1.0;
     light.g.coeffs[2] = 0.5;
     light.b.coeffs[3] = -0.25;

@@ -241,16 +241,7 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
     let (hit, entry) = test_node_signs(n, p, lane.neg, p.t_min, best.t);
     let order = visit_order(n, lane.octant);
     let leaves = leaf_mask(n);
-    // The entered leaves now, in child order (the answer does not depend on the order, up to
-    // the documented exception: a spurious hit outside its own box).
-    let mut lm = hit & leaves;
-    while lm != 0 {
-        let i = lm.trailing_zeros() as usize % WIDTH;
-        lm &= lm - 1;
-        if entry[i] <= p.reach(best.t) {
-            best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
-        }
-    }
+    best.leaves(bvh, p, n, hit & leaves, &entry);
     // Inner children onto the stack far first, without a branch per child.
     let inner = hit & !leaves;
     let mut sp = lane.sp;

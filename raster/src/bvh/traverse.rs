@@ -240,6 +240,30 @@ impl Best {
     }
 }
 
+impl Best {
+    /// Tests the leaves of node `n` in `mask` (entered, at entry distances `entry`), skipping
+    /// those entered beyond the best hit so far. In child order: the answer does not depend
+    /// on the order, up to the documented exception (a spurious hit outside its own box).
+    #[inline(always)]
+    pub(super) fn leaves(
+        &mut self,
+        bvh: &Bvh,
+        p: &Prepared,
+        n: &Node,
+        mask: u32,
+        entry: &[f32; WIDTH],
+    ) {
+        let mut m = mask;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize % WIDTH;
+            m &= m - 1;
+            if entry[i] <= p.reach(self.t) {
+                self.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
+            }
+        }
+    }
+}
+
 fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
     bvh: &Bvh,
     p: &Prepared,
@@ -263,16 +287,7 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
             usize::from(NX) | usize::from(NY) << 1 | usize::from(NZ) << 2,
         );
         let leaves = leaf_mask(n);
-        // The entered leaves now, in child order (the answer does not depend on the order, up
-        // to the documented exception: a spurious hit outside its own box).
-        let mut lm = hit & leaves;
-        while lm != 0 {
-            let i = lm.trailing_zeros() as usize % WIDTH;
-            lm &= lm - 1;
-            if entry[i] <= p.reach(best.t) {
-                best.leaf(bvh, p, leaf_range(n.child[i], n.count[i]));
-            }
-        }
+        best.leaves(bvh, p, n, hit & leaves, &entry);
         // Inner children onto the stack far first, without a branch per child.
         let inner = hit & !leaves;
         let Some(slots) = stack.get_mut(sp..sp + WIDTH) else {
