@@ -19,13 +19,14 @@
 use crate::CliError;
 use crate::args::{self, Command, Topic, View};
 use crate::cache::{AnyTransfer, Origin};
+use crate::render_cmd::render_error;
 use crate::setup::{self, Common, Order};
 use shlight_core::ShRgb;
 use shlight_core::sky::{
     MAX_TURBIDITY, MIN_TURBIDITY, SkyError, SkyModel, SkyParams, SkyTable, SolarTime, SunPosition,
 };
 use shlight_raster::raster::Mat4;
-use shlight_raster::render::{RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading};
+use shlight_raster::render::{RenderOptions, Renderer, Scene, SceneTransfer, Shading};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -263,16 +264,6 @@ pub fn run(args: &AnimateArgs) -> Result<(), CliError> {
     pool.install(|| animate(args))
 }
 
-fn render_error(e: RenderError) -> CliError {
-    match e {
-        RenderError::Camera(c) => {
-            CliError::usage(format!("--eye/--target/--up/--fov: camera: {c}"))
-        }
-        RenderError::Raster(r) => CliError::usage(format!("--size/--ssaa: rasterizer: {r}")),
-        other => CliError::failure(format!("render: {other}")),
-    }
-}
-
 /// "day", "twilight" or "night" for the sun at `elevation_deg`.
 fn phase(elevation_deg: f32) -> &'static str {
     match SkyModel::day_weight(elevation_deg) {
@@ -335,6 +326,22 @@ fn animate(args: &AnimateArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let prepared = setup::prepare_mesh(&args.common)?;
     setup::print_mesh(&args.common, &prepared);
+    let mesh = &prepared.mesh;
+    // The camera and the renderer are checked before the precompute, which may be long.
+    let options = RenderOptions {
+        width: args.view.width,
+        height: args.view.height,
+        camera: crate::render_cmd::camera(mesh, &args.view)?,
+        model: Mat4::IDENTITY,
+        ssaa: args.view.ssaa,
+        cull: args.view.cull,
+        shading: args.view.shading,
+        exposure: args.view.exposure,
+        tonemap: args.view.tonemap,
+        background: args.view.background,
+        threads: 0,
+    };
+    let mut renderer = Renderer::new(options).map_err(render_error)?;
     let needs_transfer = matches!(args.view.shading, Shading::Vertex | Shading::Pixel);
     let obtained = if needs_transfer {
         Some(setup::transfer(&args.common, &prepared)?)
@@ -356,26 +363,11 @@ fn animate(args: &AnimateArgs) -> Result<(), CliError> {
     );
     let _ = std::io::stdout().flush();
 
-    let mesh = &prepared.mesh;
-    let options = RenderOptions {
-        width: args.view.width,
-        height: args.view.height,
-        camera: crate::render_cmd::camera(mesh, &args.view)?,
-        model: Mat4::IDENTITY,
-        ssaa: args.view.ssaa,
-        cull: args.view.cull,
-        shading: args.view.shading,
-        exposure: args.view.exposure,
-        tonemap: args.view.tonemap,
-        background: args.view.background,
-        threads: 0,
-    };
     let transfer = match obtained.as_ref().map(|o| &o.transfer) {
         None => SceneTransfer::None,
         Some(AnyTransfer::Two(t)) => SceneTransfer::Order2(t),
         Some(AnyTransfer::Three(t)) => SceneTransfer::Order3(t),
     };
-    let mut renderer = Renderer::new(options).map_err(render_error)?;
     let mut apng_bytes = Vec::new();
     let mut apng = Apng::new(
         &mut apng_bytes,

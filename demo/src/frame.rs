@@ -2,7 +2,7 @@
 //! tiled rasterize + resolve ([`Renderer::draw`]), then PNG-encode, each timed.
 
 use shlight_raster::raster::RasterStats;
-use shlight_raster::render::{RenderError, RenderOptions, Renderer, Scene};
+use shlight_raster::render::{RenderError, Renderer, Scene};
 use std::time::Instant;
 
 /// A rendered, encoded frame.
@@ -22,17 +22,14 @@ pub(crate) struct Frame {
 
 /// Why a frame failed.
 pub(crate) enum FrameError {
-    /// [`Renderer::new`] refused the options (or is not implemented yet).
-    Setup(RenderError),
     /// A phase of the frame failed.
     Render(RenderError),
     /// PNG encoding failed.
     Encode(String),
 }
 
-/// Renders `scene` with `options` and encodes the pixmap as PNG.
-pub(crate) fn render(options: RenderOptions, scene: &Scene<'_>) -> Result<Frame, FrameError> {
-    let mut renderer = Renderer::new(options).map_err(FrameError::Setup)?;
+/// Renders `scene` with `renderer` and encodes the pixmap as PNG.
+pub(crate) fn render(renderer: &mut Renderer, scene: &Scene<'_>) -> Result<Frame, FrameError> {
     let t = Instant::now();
     renderer.relight(scene).map_err(FrameError::Render)?;
     let relight = t.elapsed().as_secs_f64();

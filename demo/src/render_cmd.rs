@@ -12,7 +12,7 @@ use crate::timing::{Phase, Timings};
 use shlight_core::Vec3;
 use shlight_raster::Mesh;
 use shlight_raster::raster::{Camera, Mat4, bounding_sphere};
-use shlight_raster::render::{RenderError, RenderOptions, Scene, SceneTransfer, Shading};
+use shlight_raster::render::{RenderError, RenderOptions, Renderer, Scene, SceneTransfer, Shading};
 use std::io::Write;
 use std::time::Instant;
 
@@ -34,6 +34,23 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     times.push("load", Phase::Seconds(prepared.load_seconds));
     setup::print_mesh(&args.common, &prepared);
     let radiance = setup::light_radiance(&args.common)?;
+    let mesh = &prepared.mesh;
+    // The camera and the renderer are checked before the precompute, which may be long.
+    let options = RenderOptions {
+        width: args.view.width,
+        height: args.view.height,
+        camera: camera(mesh, &args.view)?,
+        model: Mat4::IDENTITY,
+        ssaa: args.view.ssaa,
+        cull: args.view.cull,
+        shading: args.view.shading,
+        exposure: args.view.exposure,
+        tonemap: args.view.tonemap,
+        background: args.view.background,
+        // All of the current pool's threads: the pool is `--threads` big.
+        threads: 0,
+    };
+    let mut renderer = Renderer::new(options).map_err(render_error)?;
     let needs_transfer = matches!(args.view.shading, Shading::Vertex | Shading::Pixel);
     let obtained = if needs_transfer {
         let got = setup::transfer(&args.common, &prepared)?;
@@ -50,22 +67,6 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     };
     // The lines so far are useful even if the frame fails.
     let _ = std::io::stdout().flush();
-    let mesh = &prepared.mesh;
-    let camera = camera(mesh, &args.view)?;
-    let options = RenderOptions {
-        width: args.view.width,
-        height: args.view.height,
-        camera,
-        model: Mat4::IDENTITY,
-        ssaa: args.view.ssaa,
-        cull: args.view.cull,
-        shading: args.view.shading,
-        exposure: args.view.exposure,
-        tonemap: args.view.tonemap,
-        background: args.view.background,
-        // All of the current pool's threads: the pool is `--threads` big.
-        threads: 0,
-    };
     let transfer = match obtained.as_ref().map(|o| &o.transfer) {
         None => SceneTransfer::None,
         Some(AnyTransfer::Two(t)) => SceneTransfer::Order2(t),
@@ -77,14 +78,8 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         light: &radiance.sh,
         albedo: prepared.shading_albedo,
     };
-    let frame = frame::render(options, &scene).map_err(|e| match e {
-        FrameError::Setup(RenderError::Camera(c)) => {
-            CliError::usage(format!("--eye/--target/--up/--fov: camera: {c}"))
-        }
-        FrameError::Setup(RenderError::Raster(r)) => {
-            CliError::usage(format!("--size/--ssaa: rasterizer: {r}"))
-        }
-        FrameError::Setup(r) | FrameError::Render(r) => CliError::failure(format!("render: {r}")),
+    let frame = frame::render(&mut renderer, &scene).map_err(|e| match e {
+        FrameError::Render(r) => CliError::failure(format!("render: {r}")),
         FrameError::Encode(m) => CliError::failure(format!("PNG encoding: {m}")),
     })?;
     times.push("relight", Phase::Seconds(frame.relight));
@@ -114,6 +109,18 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     times.total = start.elapsed().as_secs_f64();
     say!("{times}");
     Ok(())
+}
+
+/// The command-line error of a renderer error: a camera or image size that cannot be used
+/// is a usage error (exit 2), anything else a failure (exit 1).
+pub(crate) fn render_error(e: RenderError) -> CliError {
+    match e {
+        RenderError::Camera(c) => {
+            CliError::usage(format!("--eye/--target/--up/--fov: camera: {c}"))
+        }
+        RenderError::Raster(r) => CliError::usage(format!("--size/--ssaa: rasterizer: {r}")),
+        other => CliError::failure(format!("render: {other}")),
+    }
 }
 
 /// The camera of `view` for `mesh`: without `--eye`/`--target`, the bounding sphere framed

@@ -221,6 +221,36 @@ fn camera_that_cannot_be_built_is_a_usage_error() {
     assert!(stderr(&o).contains("eye equals target"), "{}", stderr(&o));
 }
 
+/// A camera that cannot be built is reported before the precompute (which may take long),
+/// not after it: nothing is computed or cached.
+#[test]
+fn bad_camera_is_reported_before_the_precompute() {
+    let dir = TempDir::new("badcam-early");
+    for cmd in ["render", "animate"] {
+        for view in [
+            &["--eye", "0,0,1", "--target", "0,0,1"][..],
+            &["--eye", "0,3,0", "--target", "0,0,0", "--up", "0,1,0"][..],
+        ] {
+            let mut args = vec![cmd, "--samples", "4096", "--size", "16x16"];
+            args.extend_from_slice(view);
+            let o = shlight_in(&dir, &args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains("camera"), "{args:?}: {err}");
+            assert!(
+                !stdout(&o).contains("transfer:"),
+                "{args:?}: {}",
+                stdout(&o)
+            );
+            assert!(
+                cache_files(&dir).is_empty(),
+                "{args:?}: {:?}",
+                cache_files(&dir)
+            );
+        }
+    }
+}
+
 #[test]
 fn bad_mesh_files_exit_1_with_the_loader_message() {
     let dir = TempDir::new("badmesh");
