@@ -3,30 +3,17 @@
 //!
 //! Every test that runs the binary works in its own temporary directory with its own
 //! `SHLIGHT_CACHE_DIR`, so tests never share a cache or an output file.
-//!
-//! Tests that need real pixels call [`renderer_missing`]: while `shlight_raster::render` is
-//! the skeleton (every frame fails with "rendering is not implemented yet") they print
-//! `SKIPPED` and return; once the renderer lands they run and can fail.
 
 use shlight_raster::Mesh;
 use shlight_raster::transfer::Transfer;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 /// Exported radiance against `ρ c √(4π) T₀₀ / π` recomputed here from the cached transfer.
 const RADIANCE_TOL: f32 = 1e-6;
 
 mod common;
 use common::{TempDir, assert_ok, shlight_in, stderr, stdout};
-
-/// Whether the output is the skeleton renderer's refusal; prints SKIPPED if so.
-fn renderer_missing(test: &str, o: &Output) -> bool {
-    let missing = !o.status.success() && stderr(o).contains("rendering is not implemented yet");
-    if missing {
-        eprintln!("SKIPPED {test}: the renderer is not implemented yet (shlight_raster::render)");
-    }
-    missing
-}
 
 /// Every file under `dir`, recursively.
 fn files(dir: &Path) -> Vec<PathBuf> {
@@ -475,13 +462,14 @@ fn second_run_with_another_light_uses_the_cache() {
     assert!(!text.contains("computed in"), "{text}");
     assert!(timings_line(&text).contains("precompute cached"), "{text}");
     assert_eq!(cache_files(&dir).len(), 1);
-    // The render path reads the same cache (whether or not the renderer is there yet).
+    // The render path reads the same cache.
     let third = shlight_in(
         &dir,
         &[
             "render", "--size", "16x12", "--light", "grace", QUICK[0], QUICK[1],
         ],
     );
+    assert_ok(&third);
     assert!(
         stdout(&third).contains(": cached "),
         "{}\n{}",
@@ -615,9 +603,6 @@ fn no_arguments_renders_the_bunny_into_out_shlight_png() {
         "{}",
         stdout(&o)
     );
-    if renderer_missing("no_arguments_renders_the_bunny_into_out_shlight_png", &o) {
-        return;
-    }
     assert_ok(&o);
     let text = stdout(&o);
     assert!(text.contains("out/shlight.png"), "{text}");
@@ -649,9 +634,6 @@ fn render_writes_an_opaque_png_of_the_requested_size() {
             "0,0,0",
         ],
     );
-    if renderer_missing("render_writes_an_opaque_png_of_the_requested_size", &o) {
-        return;
-    }
     assert_ok(&o);
     let img = image::open(dir.path().join("new/dir/r.png"))
         .expect("a PNG")
@@ -687,9 +669,6 @@ fn render_is_identical_for_any_thread_count() {
                 QUICK[1],
             ],
         );
-        if renderer_missing("render_is_identical_for_any_thread_count", &o) {
-            return;
-        }
         assert_ok(&o);
         pngs.push(std::fs::read(dir.path().join(&out)).unwrap());
     }
@@ -698,16 +677,13 @@ fn render_is_identical_for_any_thread_count() {
 
 #[test]
 fn shading_without_transfer_computes_no_transfer() {
-    // Irradiance, normals and depth shading need no transfer: no precompute, no cache file
-    // (checked whether or not the renderer is there yet).
+    // Irradiance, normals and depth shading need no transfer: no precompute, no cache file.
     let dir = TempDir::new("render-notransfer");
     for shading in ["irradiance", "normals", "depth"] {
         let o = shlight_in(&dir, &["render", "--size", "32x24", "--shading", shading]);
         assert!(stdout(&o).contains("light: default"), "{}", stdout(&o));
         assert!(!stdout(&o).contains("transfer:"), "{}", stdout(&o));
-        if !renderer_missing("shading_without_transfer_computes_no_transfer", &o) {
-            assert_ok(&o);
-        }
+        assert_ok(&o);
     }
     assert!(cache_files(&dir).is_empty());
 }
