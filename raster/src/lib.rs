@@ -14,7 +14,10 @@
 //!   `TRANSFER_FORMAT.md`);
 //! - a scanline rasterizer ([`raster`]: look-at/perspective camera, near-plane and guard-band
 //!   clipping, culling, 8-bit sub-pixel top-left fill rule, depth test, perspective-correct
-//!   attributes, a visibility buffer, scissor bands bit-identical to one pass);
+//!   attributes, a visibility buffer, scissor bands bit-identical to one pass; the hot loops
+//!   of the tiled frame in SIMD lanes through `wide`'s safe vector types — SSE2 on x86-64,
+//!   NEON, `simd128` where enabled, plain arrays elsewhere — so the crate stays
+//!   `#![forbid(unsafe_code)]`);
 //! - PRT rendering ([`render`]: vertex, pixel and irradiance shading plus normal and depth
 //!   views; exposure, Reinhard and ACES tone maps and exact sRGB into a `tiny_skia::Pixmap`;
 //!   colour, gradient or environment background; 1/2/4× supersampling in linear light; row

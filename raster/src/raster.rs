@@ -52,7 +52,7 @@ pub(crate) mod pipeline;
 
 use alloc::vec;
 use alloc::vec::Vec;
-use pipeline::{Band, Emit, Pipe};
+use pipeline::{Band, Emit, Pipe, VisEmit};
 
 pub use camera::{Camera, CameraError, Mat4, bounding_sphere};
 
@@ -570,21 +570,6 @@ pub(crate) fn draw_visibility_band(
     pipe.run(&mut band, &mut emit)
 }
 
-struct VisEmit<'a> {
-    tri: &'a mut [u32],
-    bary: &'a mut [[f32; 2]],
-}
-
-impl Emit for VisEmit<'_> {
-    #[inline]
-    fn emit(&mut self, i: usize, _x: u32, _y: u32, tri: u32, _z: f32, b: [f32; 3]) {
-        if let (Some(t), Some(w)) = (self.tri.get_mut(i), self.bary.get_mut(i)) {
-            *t = tri;
-            *w = [b[1], b[2]];
-        }
-    }
-}
-
 /// Draw the triangles of each list of `lists` in turn (ascending triangle indices, as binned)
 /// into the pixels `rect` of tile buffers whose index of pixel `(x, y)` is
 /// `(y − rect.y0)·(rect.x1 − rect.x0) + (x − rect.x0)`: there, the same depth, triangle and
@@ -597,6 +582,18 @@ pub(crate) fn draw_visibility_tile(
     tri: &mut [u32],
     bary: &mut [[f32; 2]],
 ) {
+    draw_tile_with(pipe, lists, rect, depth, &mut VisEmit { tri, bary });
+}
+
+/// [`draw_visibility_tile`] with any [`Emit`]: the same fragments (the same depth test, in
+/// the same order), handed to `emit` instead of stored as triangle and barycentrics.
+pub(crate) fn draw_tile_with<E: Emit>(
+    pipe: &Pipe<'_>,
+    lists: &[&[u32]],
+    rect: Rect,
+    depth: &mut [f32],
+    emit: &mut E,
+) {
     let mut band = Band {
         rect,
         x0: rect.x0,
@@ -604,8 +601,7 @@ pub(crate) fn draw_visibility_tile(
         stride: rect.x1.saturating_sub(rect.x0) as usize,
         depth: Some(depth),
     };
-    let mut emit = VisEmit { tri, bary };
     for ids in lists {
-        pipe.draw_ids(ids, &mut band, &mut emit);
+        pipe.draw_ids(ids, &mut band, emit);
     }
 }

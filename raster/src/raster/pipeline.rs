@@ -4,6 +4,7 @@
 
 use super::{CLAMP_PIXELS, Cull, GUARD_PIXELS, RasterStats, Rect, SUB, Viewport};
 use alloc::vec::Vec;
+use wide::{CmpGe, CmpLt, f32x4};
 
 mod tiles;
 pub(crate) use tiles::TileGrid;
@@ -139,6 +140,14 @@ pub(crate) trait Emit {
     /// Fragment of input triangle `tri` at pixel `(x, y)` (`i` its index in the band's
     /// buffers), depth `z`, perspective-correct barycentrics `b` of the input triangle.
     fn emit(&mut self, i: usize, x: u32, y: u32, tri: u32, z: f32, b: [f32; 3]);
+
+    /// The fragments of row span `s`, depth-tested against `depth` (none: all pass):
+    /// [`row_fragments`], one [`Emit::emit`] per passing fragment, unless the emitter
+    /// stores the same values faster.
+    #[inline(always)]
+    fn row(&mut self, s: &RowSpan<'_>, depth: Option<&mut [f32]>) {
+        row_fragments(self, s, depth);
+    }
 }
 
 /// The pixels a draw writes: `rect` (already clamped to the viewport), with buffers whose
@@ -418,12 +427,21 @@ impl Pipe<'_> {
             (vs[2].iw * s) as f32,
         ];
         let z = [vs[0].z as f32, vs[1].z as f32, vs[2].z as f32];
+        let k = TriConsts {
+            step: [ea[0] * SUB, ea[1] * SUB],
+            inv_area,
+            r,
+            z,
+            swap,
+            perm,
+            corners: t.corners,
+            id,
+        };
         // Narrow triangles find each row's span by testing the few pixels of the bounding
         // box (the same exact integer test); wide ones solve it with three divisions.
         let narrow = col1 - col0 < NARROW_PIXELS;
         let stride = band.stride;
         let bx0 = band.x0 as usize;
-        let step = [ea[0] * SUB, ea[1] * SUB];
         // Wide triangles: each edge's bound on a row's pixels, an exact quotient stepped
         // from row to row (no division per row).
         let mut bounds = [EdgeBound::default(); 3];
@@ -495,47 +513,245 @@ impl Pipe<'_> {
                 continue;
             }
             let xs = lo * SUB + half;
-            let mut e0i = ea[0] * xs + k_at[0];
-            let mut e1i = ea[1] * xs + k_at[1];
             let y = py as u32;
             let row = (y - band.y0) as usize * stride;
-            let mut depth = band.depth.as_deref_mut();
-            for px in lo..=hi {
-                let e0 = e0i as f32 * inv_area;
-                let e1 = e1i as f32 * inv_area;
-                e0i += step[0];
-                e1i += step[1];
-                let e2 = 1.0 - e0 - e1;
-                let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
-                let x = px as u32;
-                let i = row.wrapping_add((x as usize).wrapping_sub(bx0));
-                if let Some(d) = depth.as_deref_mut() {
-                    let Some(slot) = d.get_mut(i) else { continue };
-                    if zf >= *slot {
-                        continue;
+            let span = RowSpan {
+                y,
+                lo,
+                hi,
+                i0: row.wrapping_add((lo as usize).wrapping_sub(bx0)),
+                e0i: ea[0] * xs + k_at[0],
+                e1i: ea[1] * xs + k_at[1],
+                k: &k,
+            };
+            emit.row(&span, band.depth.as_deref_mut());
+        }
+    }
+}
+
+/// The per-triangle constants of a fan triangle's fragments (see [`Pipe::scan`]).
+pub(crate) struct TriConsts<'t> {
+    /// Edge functions 0 and 1 grow by these from one pixel to the next of a row.
+    step: [i64; 2],
+    /// `1 / area` (twice the area, in sub-pixel units squared).
+    inv_area: f32,
+    /// Each ordered vertex's `1/w`, normalised by the largest.
+    r: [f32; 3],
+    /// Each ordered vertex's depth.
+    z: [f32; 3],
+    /// The vertices were reordered (1 ↔ 2) to make the edge functions positive inside.
+    swap: bool,
+    /// `perm[k]`: the fan corner of ordered vertex `k`.
+    perm: [usize; 3],
+    /// The input-triangle barycentrics of the fan triangle's corners (clipped triangles).
+    corners: Option<&'t [[f64; 3]; 3]>,
+    /// The input triangle.
+    pub(crate) id: u32,
+}
+
+impl TriConsts<'_> {
+    /// Screen-space weights and depth of the pixel with exact edge values `e0i`, `e1i`.
+    #[inline(always)]
+    fn weights(&self, e0i: i64, e1i: i64) -> ([f32; 3], f32) {
+        let (inv_area, z) = (self.inv_area, self.z);
+        let e0 = e0i as f32 * inv_area;
+        let e1 = e1i as f32 * inv_area;
+        let e2 = 1.0 - e0 - e1;
+        let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
+        ([e0, e1, e2], zf)
+    }
+
+    /// Perspective-correct barycentrics of the input triangle from screen weights `e`,
+    /// without the clipped corners' mapping: `beta[k]` of ordered vertex `k`.
+    #[inline(always)]
+    fn beta(&self, e: [f32; 3]) -> [f32; 3] {
+        let r = self.r;
+        let p = [e[0] * r[0], e[1] * r[1], e[2] * r[2]];
+        let q = 1.0 / (p[0] + p[1] + p[2]);
+        [p[0] * q, p[1] * q, p[2] * q]
+    }
+
+    /// The input triangle's barycentrics from ordered `beta`.
+    #[inline(always)]
+    fn bary(&self, beta: [f32; 3]) -> [f32; 3] {
+        match self.corners {
+            // `b[perm[k]] = beta[k]`.
+            None if self.swap => [beta[0], beta[2], beta[1]],
+            None => beta,
+            Some(c) => {
+                let mut b = [0.0f32; 3];
+                for k in 0..3 {
+                    let ck = c[self.perm[k]];
+                    for j in 0..3 {
+                        b[j] += beta[k] * ck[j] as f32;
                     }
-                    *slot = zf;
                 }
-                let p = [e0 * r[0], e1 * r[1], e2 * r[2]];
-                let q = 1.0 / (p[0] + p[1] + p[2]);
-                let beta = [p[0] * q, p[1] * q, p[2] * q];
-                let b = match t.corners {
-                    // `b[perm[k]] = beta[k]`.
-                    None if swap => [beta[0], beta[2], beta[1]],
-                    None => beta,
-                    Some(c) => {
-                        let mut b = [0.0f32; 3];
-                        for k in 0..3 {
-                            let ck = c[perm[k]];
-                            for j in 0..3 {
-                                b[j] += beta[k] * ck[j] as f32;
-                            }
-                        }
-                        b
-                    }
-                };
-                emit.emit(i, x, y, id, zf, b);
+                b
             }
+        }
+    }
+}
+
+/// One row's run of a fan triangle's pixels, `lo..=hi` of row `y`, all inside it (before the
+/// depth test); pixel `lo` is at index `i0` of the band's buffers and has the exact edge
+/// values `e0i`, `e1i`.
+pub(crate) struct RowSpan<'k> {
+    pub(crate) y: u32,
+    pub(crate) lo: i64,
+    pub(crate) hi: i64,
+    pub(crate) i0: usize,
+    pub(crate) e0i: i64,
+    pub(crate) e1i: i64,
+    pub(crate) k: &'k TriConsts<'k>,
+}
+
+impl<'k> RowSpan<'k> {
+    /// The span without its first `n` pixels.
+    #[inline(always)]
+    pub(crate) fn after(&self, n: usize) -> Self {
+        let m = n as i64;
+        Self {
+            lo: self.lo + m,
+            i0: self.i0.wrapping_add(n),
+            e0i: self.e0i + m * self.k.step[0],
+            e1i: self.e1i + m * self.k.step[1],
+            ..*self
+        }
+    }
+}
+
+/// The fragments of `s` one by one: the depth test against `depth` (none: every fragment
+/// passes), then [`Emit::emit`] of those that pass. What [`Emit::row`] does unless an
+/// emitter has a faster way to the same stores.
+#[inline(always)]
+pub(crate) fn row_fragments<E: Emit + ?Sized>(
+    emit: &mut E,
+    s: &RowSpan<'_>,
+    mut depth: Option<&mut [f32]>,
+) {
+    let k = s.k;
+    let (mut e0i, mut e1i) = (s.e0i, s.e1i);
+    for (n, px) in (s.lo..=s.hi).enumerate() {
+        let (e, zf) = k.weights(e0i, e1i);
+        e0i += k.step[0];
+        e1i += k.step[1];
+        let i = s.i0.wrapping_add(n);
+        if let Some(d) = depth.as_deref_mut() {
+            let Some(slot) = d.get_mut(i) else { continue };
+            if zf >= *slot {
+                continue;
+            }
+            *slot = zf;
+        }
+        let b = k.bary(k.beta(e));
+        emit.emit(i, px as u32, s.y, k.id, zf, b);
+    }
+}
+
+/// The pixels [`row_quads`] handles at a time.
+pub(crate) const QUAD: usize = 4;
+
+/// A quad's results: which of its pixels passed the depth test (all-ones lanes) and their
+/// input-triangle barycentrics 1 and 2, each lane bit for bit what [`row_fragments`] gives
+/// that pixel.
+pub(crate) struct Quad {
+    pub(crate) pass: f32x4,
+    pub(crate) b1: f32x4,
+    pub(crate) b2: f32x4,
+}
+
+/// The pixels of row span `s` of an unclipped triangle, [`QUAD`] at a time in SIMD lanes
+/// (`wide::f32x4`): the depth test against and store into `depth` (indexed from `s.i0`),
+/// then `store(offset, quad)` for the quad at `s.i0 + offset` when any of its pixels passed.
+/// A last partial quad has its extra lanes masked off (they read and write back the values
+/// there, so `store` must leave masked lanes as they are); it is left out when `depth` ends
+/// before it. Returns how many of the span's pixels it did (0 for a clipped triangle or a
+/// span outside `depth`); the caller does the rest with [`row_fragments`].
+///
+/// Each lane's values are those of [`row_fragments`] bit for bit (the same exact edge values
+/// rounded once, the same operations in the same order), except that the depth is clamped
+/// to `[0, 1]` by `maxps`/`minps`, which give `+0` where the scalar `clamp` keeps `−0`: the
+/// same comparisons.
+#[inline(always)]
+pub(crate) fn row_quads(
+    s: &RowSpan<'_>,
+    depth: &mut [f32],
+    mut store: impl FnMut(usize, &Quad),
+) -> usize {
+    let k = s.k;
+    let n = usize::try_from(s.hi - s.lo + 1).unwrap_or(0);
+    // Whole quads, and a last partial one with its extra lanes masked off when the buffer
+    // holds them (they read and write back what is there: other pixels of the band).
+    let whole = n.div_ceil(QUAD) * QUAD;
+    let cover = if s.i0.saturating_add(whole) <= depth.len() {
+        whole
+    } else {
+        n / QUAD * QUAD
+    };
+    let (None, Some(d)) = (k.corners, depth.get_mut(s.i0..s.i0.wrapping_add(cover))) else {
+        return 0;
+    };
+    let (inv_area, [z0, z1, z2], [r0, r1, r2]) = (f32x4::splat(k.inv_area), k.z, k.r);
+    let (zero, one) = (f32x4::ZERO, f32x4::ONE);
+    let (mut e0i, mut e1i) = (s.e0i, s.e1i);
+    let [st0, st1] = k.step;
+    let lanes = |e: i64, st: i64| {
+        // The exact edge values, each rounded to `f32` once, as the scalar loop does.
+        f32x4::from([
+            e as f32,
+            (e + st) as f32,
+            (e + 2 * st) as f32,
+            (e + 3 * st) as f32,
+        ])
+    };
+    let lane_index = f32x4::from([0.0, 1.0, 2.0, 3.0]);
+    for (q, d) in d.chunks_exact_mut(QUAD).enumerate() {
+        let Ok(d) = <&mut [f32; QUAD]>::try_from(d) else {
+            continue;
+        };
+        // Lanes inside the span.
+        let valid = lane_index.cmp_lt(f32x4::splat((n - q * QUAD) as f32));
+        let e0 = lanes(e0i, st0) * inv_area;
+        let e1 = lanes(e1i, st1) * inv_area;
+        e0i += QUAD as i64 * st0;
+        e1i += QUAD as i64 * st1;
+        let e2 = one - e0 - e1;
+        // Plain `maxps`/`minps`: the depth is never NaN inside the span (finite vertices,
+        // non-zero area), so their NaN rules do not matter.
+        let zf = (e0 * z0 + e1 * z1 + e2 * z2).fast_max(zero).fast_min(one);
+        let old = f32x4::from(*d);
+        // The scalar test: a fragment passes unless `zf >= depth`.
+        let pass = valid & !zf.cmp_ge(old);
+        *d = pass.blend(zf, old).into();
+        if pass.none() {
+            continue;
+        }
+        let (p0, p1, p2) = (e0 * r0, e1 * r1, e2 * r2);
+        let qq = one / (p0 + p1 + p2);
+        let (beta1, beta2) = (p1 * qq, p2 * qq);
+        let (b1, b2) = if k.swap {
+            (beta2, beta1)
+        } else {
+            (beta1, beta2)
+        };
+        store(q * QUAD, &Quad { pass, b1, b2 });
+    }
+    cover.min(n)
+}
+
+/// Stores each passing fragment's triangle and its barycentrics 1 and 2 (0 is `1 − b1 − b2`)
+/// in buffers indexed like the depth buffer.
+pub(crate) struct VisEmit<'a> {
+    pub(crate) tri: &'a mut [u32],
+    pub(crate) bary: &'a mut [[f32; 2]],
+}
+
+impl Emit for VisEmit<'_> {
+    #[inline]
+    fn emit(&mut self, i: usize, _x: u32, _y: u32, tri: u32, _z: f32, b: [f32; 3]) {
+        if let (Some(t), Some(w)) = (self.tri.get_mut(i), self.bary.get_mut(i)) {
+            *t = tri;
+            *w = [b[1], b[2]];
         }
     }
 }

@@ -9,6 +9,7 @@ use crate::raster::{Rect, VisibilityBuffer};
 use alloc::vec;
 use alloc::vec::Vec;
 use tiny_skia::{Pixmap, PremultipliedColorU8};
+use wide::{CmpLt, f32x4};
 
 /// An opaque pixel.
 #[inline(always)]
@@ -268,16 +269,18 @@ impl Resolve<'_> {
 
     /// [`Resolve::pixels`] for one sample per pixel and a colour background `bg`: rows
     /// outside the covered rectangle and the columns left and right of it are filled with the
-    /// background pixel; inside, [`CHUNK`] pixels at a time are shaded (uncovered ones take
-    /// `bg`), tone mapped and encoded — the same values as pixel by pixel.
+    /// background pixel; inside, [`CHUNK`] pixels at a time are filled by `fill` (uncovered
+    /// ones take `bg`), tone mapped and encoded — the same values as pixel by pixel.
+    ///
+    /// `fill(start, k, lin)` writes the linear values of the `k ≤ CHUNK` samples from index
+    /// `start` of the view's buffers to `lin[channel][..k]` (which holds `bg`) and says
+    /// whether any is covered; `None` when the buffers do not hold those samples (drawn as
+    /// background, as uncovered samples read).
     #[inline]
-    fn fast_rows<F: Fn(u32, [f32; 3], f32) -> [f32; 3]>(
-        &self,
-        rect: Rect,
-        out: &mut Target<'_>,
-        bg: [f32; 3],
-        shade: F,
-    ) {
+    fn fast_rows<F>(&self, rect: Rect, out: &mut Target<'_>, bg: [f32; 3], mut fill: F)
+    where
+        F: FnMut(usize, usize, &mut [[f32; CHUNK]; 3]) -> Option<bool>,
+    {
         let f = self.f;
         let d = &f.display;
         let v = &self.vis;
@@ -289,19 +292,11 @@ impl Resolve<'_> {
             let Some(row) = out.row(y, x0, x1) else {
                 continue;
             };
-            let inside = (cov.y0 as usize..cov.y1 as usize).contains(&y) && cx0 < cx1;
-            let start = v.index(cx0, y);
-            let span = start..start.wrapping_add(cx1 - cx0);
-            let (Some(dr), Some(tr), Some(br), true) = (
-                v.depth.get(span.clone()),
-                v.tri.get(span.clone()),
-                v.bary.get(span),
-                inside,
-            ) else {
+            if !((cov.y0 as usize..cov.y1 as usize).contains(&y) && cx0 < cx1) {
                 // Outside the covered rectangle every depth is 1: background.
                 row.fill(f.bg_pixel);
                 continue;
-            };
+            }
             if let Some(left) = row.get_mut(..cx0 - x0) {
                 left.fill(f.bg_pixel);
             }
@@ -311,52 +306,13 @@ impl Resolve<'_> {
             let Some(mid) = row.get_mut(cx0 - x0..cx1 - x0) else {
                 continue;
             };
-            let mut px_rest = mid;
-            let (mut dr, mut tr, mut br) = (dr, tr, br);
-            while !px_rest.is_empty() {
-                let k = px_rest.len().min(CHUNK);
-                let (px, p_next) = px_rest.split_at_mut(k);
-                px_rest = p_next;
-                // Fixed-size views of the chunk (a short last chunk is padded with uncovered
-                // samples), so the loops below carry no bounds checks.
-                let (mut dpad, mut tpad, mut bpad) =
-                    ([1.0f32; CHUNK], [0u32; CHUNK], [[0.0f32; 2]; CHUNK]);
-                let (dc, tc, bc): (&[f32; CHUNK], &[u32; CHUNK], &[[f32; 2]; CHUNK]) = match (
-                    dr.first_chunk::<CHUNK>(),
-                    tr.first_chunk::<CHUNK>(),
-                    br.first_chunk::<CHUNK>(),
-                ) {
-                    (Some(d), Some(t), Some(b)) if k == CHUNK => (d, t, b),
-                    _ => {
-                        for (o, i) in dpad.iter_mut().zip(dr.iter().take(k)) {
-                            *o = *i;
-                        }
-                        for (o, i) in tpad.iter_mut().zip(tr.iter().take(k)) {
-                            *o = *i;
-                        }
-                        for (o, i) in bpad.iter_mut().zip(br.iter().take(k)) {
-                            *o = *i;
-                        }
-                        (&dpad, &tpad, &bpad)
-                    }
-                };
-                dr = dr.get(k..).unwrap_or(&[]);
-                tr = tr.get(k..).unwrap_or(&[]);
-                br = br.get(k..).unwrap_or(&[]);
+            let mut start = v.index(cx0, y);
+            for px in mid.chunks_mut(CHUNK) {
+                let k = px.len();
                 let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
-                let mut any = false;
-                for i in 0..CHUNK {
-                    let dv = dc[i];
-                    if dv < 1.0 {
-                        let [b1, b2] = bc[i];
-                        let v = shade(tc[i], [1.0 - b1 - b2, b1, b2], dv);
-                        lin[0][i] = v[0];
-                        lin[1][i] = v[1];
-                        lin[2][i] = v[2];
-                        any = true;
-                    }
-                }
-                if !any {
+                let any = fill(start, k, &mut lin);
+                start = start.wrapping_add(k);
+                if any != Some(true) {
                     px.fill(f.bg_pixel);
                     continue;
                 }
@@ -364,6 +320,127 @@ impl Resolve<'_> {
                 encode_chunk(d, [r, g, b], px);
             }
         }
+    }
+
+    /// [`Resolve::fast_rows`] shading the view's visibility samples with `shade`.
+    #[inline]
+    fn fast_rows_shaded<F: Fn(u32, [f32; 3], f32) -> [f32; 3]>(
+        &self,
+        rect: Rect,
+        out: &mut Target<'_>,
+        bg: [f32; 3],
+        shade: F,
+    ) {
+        let v = self.vis;
+        self.fast_rows(rect, out, bg, |start, k, lin| {
+            let span = start..start.wrapping_add(k);
+            let (dr, tr, br) = (
+                v.depth.get(span.clone())?,
+                v.tri.get(span.clone())?,
+                v.bary.get(span)?,
+            );
+            // Fixed-size views of the chunk (a short chunk is padded with uncovered
+            // samples), so the loop below carries no bounds checks.
+            let (mut dpad, mut tpad, mut bpad) =
+                ([1.0f32; CHUNK], [0u32; CHUNK], [[0.0f32; 2]; CHUNK]);
+            let (dc, tc, bc): (&[f32; CHUNK], &[u32; CHUNK], &[[f32; 2]; CHUNK]) =
+                match (dr.try_into(), tr.try_into(), br.try_into()) {
+                    (Ok(d), Ok(t), Ok(b)) => (d, t, b),
+                    _ => {
+                        for (o, i) in dpad.iter_mut().zip(dr) {
+                            *o = *i;
+                        }
+                        for (o, i) in tpad.iter_mut().zip(tr) {
+                            *o = *i;
+                        }
+                        for (o, i) in bpad.iter_mut().zip(br) {
+                            *o = *i;
+                        }
+                        (&dpad, &tpad, &bpad)
+                    }
+                };
+            let mut any = false;
+            for i in 0..CHUNK {
+                let dv = dc[i];
+                if dv < 1.0 {
+                    let [b1, b2] = bc[i];
+                    let c = shade(tc[i], [1.0 - b1 - b2, b1, b2], dv);
+                    lin[0][i] = c[0];
+                    lin[1][i] = c[1];
+                    lin[2][i] = c[2];
+                    any = true;
+                }
+            }
+            Some(any)
+        });
+    }
+
+    /// [`Resolve::pixels`] for one sample per pixel, a colour background and per-vertex
+    /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold
+    /// each covered sample's red, green and blue, indexed like the view's depth (its
+    /// triangles and barycentrics are not read). The same pixels as [`Resolve::pixels`] of
+    /// the visibility samples those planes were shaded from.
+    /// `bg` is the colour background ([`shaded_in_raster`] says when this applies).
+    pub(super) fn pixels_shaded(
+        &self,
+        rect: Rect,
+        out: &mut Target<'_>,
+        bg: [f32; 3],
+        planes: [&[f32]; 3],
+    ) {
+        let depth = self.vis.depth;
+        let [pr, pg, pb] = planes;
+        self.fast_rows(rect, out, bg, |start, k, lin| {
+            let span = start..start.wrapping_add(k);
+            let (d, r, g, b) = (
+                depth.get(span.clone())?,
+                pr.get(span.clone())?,
+                pg.get(span.clone())?,
+                pb.get(span)?,
+            );
+            let mut any = false;
+            if let (Ok(d), Ok(r), Ok(g), Ok(b)) = (
+                <&[f32; CHUNK]>::try_from(d),
+                <&[f32; CHUNK]>::try_from(r),
+                <&[f32; CHUNK]>::try_from(g),
+                <&[f32; CHUNK]>::try_from(b),
+            ) {
+                // Plane or background by the coverage mask, four lanes at a time.
+                let one = f32x4::ONE;
+                let bgv = bg.map(f32x4::splat);
+                let mut m = f32x4::ZERO;
+                for (j, (((d, r), g), b)) in d
+                    .chunks_exact(4)
+                    .zip(r.chunks_exact(4))
+                    .zip(g.chunks_exact(4))
+                    .zip(b.chunks_exact(4))
+                    .enumerate()
+                {
+                    let lane = |v: &[f32]| f32x4::from(<[f32; 4]>::try_from(v).unwrap_or([0.0; 4]));
+                    let c = lane(d).cmp_lt(one);
+                    for (ch, v) in [r, g, b].into_iter().enumerate() {
+                        let x: [f32; 4] = c.blend(lane(v), bgv[ch]).into();
+                        if let Some(o) = lin[ch].get_mut(j * 4..j * 4 + 4) {
+                            o.copy_from_slice(&x);
+                        }
+                    }
+                    m |= c;
+                }
+                any = m.any();
+            } else {
+                for (i, &dv) in d.iter().enumerate().take(CHUNK) {
+                    if dv < 1.0 {
+                        for (l, p) in lin.iter_mut().zip([r, g, b]) {
+                            if let (Some(l), Some(&p)) = (l.get_mut(i), p.get(i)) {
+                                *l = p;
+                            }
+                        }
+                        any = true;
+                    }
+                }
+            }
+            Some(any)
+        });
     }
 
     /// Resolve whole output rows starting at `y0` into `out`.
@@ -399,9 +476,11 @@ impl Resolve<'_> {
             // without its per-sample bookkeeping; per-vertex shading inlined.
             match self.shader {
                 Shader::Vertex { tris, radiance } => {
-                    self.fast_rows(rect, out, bg, |t, b, _| shade::vertex(tris, radiance, t, b));
+                    self.fast_rows_shaded(rect, out, bg, |t, b, _| {
+                        shade::vertex(tris, radiance, t, b)
+                    });
                 }
-                s => self.fast_rows(rect, out, bg, |t, b, dv| s.shade(t, b, dv)),
+                s => self.fast_rows_shaded(rect, out, bg, |t, b, dv| s.shade(t, b, dv)),
             }
             return;
         }
@@ -469,6 +548,16 @@ impl Resolve<'_> {
             }
         }
         true
+    }
+}
+
+/// The colour background when a frame's resolve can take per-vertex shading done in the
+/// rasterizer ([`Resolve::pixels_shaded`]): one sample per pixel, per-vertex shading and a
+/// colour background — the case [`Resolve::pixels`] takes its fast path for.
+pub(super) fn shaded_in_raster(f: &Frame, shader: &Shader<'_>, bg: Background) -> Option<[f32; 3]> {
+    match (f.ssaa, shader, bg) {
+        (1, Shader::Vertex { .. }, Background::Color(c)) => Some(c),
+        _ => None,
     }
 }
 

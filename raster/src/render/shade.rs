@@ -3,9 +3,11 @@
 
 use super::{Frame, RenderError, Scene, SceneTransfer, Shading};
 use crate::Vec3;
+use crate::raster::pipeline::{Emit, QUAD, RowSpan, row_fragments, row_quads};
 use crate::transfer::Transfer;
 use shlight_core::irradiance::IrradianceMatrix;
 use shlight_core::{Sh, ShRgb};
+use wide::f32x4;
 
 /// `b0 x0 + b1 x1 + b2 x2` per component.
 #[inline]
@@ -31,6 +33,105 @@ pub(crate) fn vertex(tris: &[[u32; 3]], radiance: &[[f32; 3]], tri: u32, b: [f32
     tris.get(tri as usize)
         .and_then(|t| corners(radiance, t))
         .map_or([0.0; 3], |c| mix3(b, c))
+}
+
+/// Per-vertex shading fragment by fragment, as the tiled frame draws: stores, for each
+/// fragment that passes the depth test, what [`vertex`] gives for the barycentrics a
+/// visibility buffer would keep there (`b1`, `b2`, and `1 − b1 − b2`), bit for bit, into
+/// three planes (red, green, blue) indexed like the depth buffer. A triangle's corner
+/// radiance is looked up once for its run of fragments.
+pub(crate) struct VertexEmit<'a> {
+    pub(crate) tris: &'a [[u32; 3]],
+    pub(crate) radiance: &'a [[f32; 3]],
+    pub(crate) planes: [&'a mut [f32]; 3],
+    /// The triangle of the cached corners (`None`: nothing cached yet).
+    last: Option<u32>,
+    /// That triangle's corner radiance (`None`: an index out of range, shaded black).
+    corners: Option<[[f32; 3]; 3]>,
+}
+
+impl<'a> VertexEmit<'a> {
+    pub(crate) fn new(
+        tris: &'a [[u32; 3]],
+        radiance: &'a [[f32; 3]],
+        planes: [&'a mut [f32]; 3],
+    ) -> Self {
+        Self {
+            tris,
+            radiance,
+            planes,
+            last: None,
+            corners: None,
+        }
+    }
+}
+
+impl VertexEmit<'_> {
+    /// Caches triangle `tri`'s corner radiance.
+    #[inline(always)]
+    fn look_up(&mut self, tri: u32) {
+        if self.last != Some(tri) {
+            self.last = Some(tri);
+            self.corners = self
+                .tris
+                .get(tri as usize)
+                .and_then(|t| corners(self.radiance, t))
+                .map(|[a, b, c]| [*a, *b, *c]);
+        }
+    }
+}
+
+impl Emit for VertexEmit<'_> {
+    /// Whole quads in SIMD lanes ([`row_quads`]: the same barycentrics, then the same
+    /// operations as [`vertex`] lane by lane), the rest one by one.
+    #[inline(always)]
+    fn row(&mut self, s: &RowSpan<'_>, depth: Option<&mut [f32]>) {
+        let Some(depth) = depth else {
+            return row_fragments(self, s, None);
+        };
+        self.look_up(s.k.id);
+        let corners = self.corners;
+        let [pr, pg, pb] = &mut self.planes;
+        let done = row_quads(s, depth, |off, q| {
+            let i = s.i0.wrapping_add(off);
+            let range = i..i.wrapping_add(QUAD);
+            let (Some(r), Some(g), Some(b)) = (
+                pr.get_mut(range.clone()),
+                pg.get_mut(range.clone()),
+                pb.get_mut(range),
+            ) else {
+                return;
+            };
+            let b0 = f32x4::ONE - q.b1 - q.b2;
+            for (c, plane) in [r, g, b].into_iter().enumerate() {
+                let Ok(plane) = <&mut [f32; QUAD]>::try_from(plane) else {
+                    continue;
+                };
+                // `b0·x0 + b1·x1 + b2·x2`, as `mix3`; black without corners.
+                let v = corners.map_or(f32x4::ZERO, |[x0, x1, x2]| {
+                    b0 * x0[c] + q.b1 * x1[c] + q.b2 * x2[c]
+                });
+                *plane = q.pass.blend(v, f32x4::from(*plane)).into();
+            }
+        });
+        row_fragments(self, &s.after(done), Some(depth));
+    }
+
+    #[inline]
+    fn emit(&mut self, i: usize, _x: u32, _y: u32, tri: u32, _z: f32, b: [f32; 3]) {
+        self.look_up(tri);
+        // The same operations as `vertex` on the stored pair (b1, b2).
+        let (b1, b2) = (b[1], b[2]);
+        let v = self.corners.as_ref().map_or([0.0; 3], |[a, b, c]| {
+            mix3([1.0 - b1 - b2, b1, b2], [a, b, c])
+        });
+        let [r, g, bl] = &mut self.planes;
+        if let (Some(r), Some(g), Some(bl)) = (r.get_mut(i), g.get_mut(i), bl.get_mut(i)) {
+            *r = v[0];
+            *g = v[1];
+            *bl = v[2];
+        }
+    }
 }
 
 /// Everything one frame's shading reads, per mode.

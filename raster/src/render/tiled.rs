@@ -1,16 +1,23 @@
 //! The fused, tiled frame of [`Renderer::render`]: the triangles are binned to screen tiles
 //! once, then each tile is rasterized into a small visibility buffer that stays in cache and
-//! resolved straight into the pixmap.
+//! resolved straight into the pixmap. With per-vertex shading, one sample per pixel and a
+//! colour background (the common relight frame) a tile holds shaded samples instead: each
+//! fragment's radiance is interpolated as it is drawn, four pixels at a time in SIMD lanes
+//! ([`VertexEmit`]), into red, green and blue planes, and the resolve only picks plane or
+//! background, tone maps and encodes.
 //!
 //! Same pixels as the separate phases, bit for bit: a sample's coverage, depth and
-//! barycentrics depend only on the triangle and the sample (never on the rectangle drawn),
-//! each tile receives its triangles in ascending index order (so the strict depth test keeps
-//! the same fragment on ties), and the resolve of a pixel reads only that pixel's samples.
+//! barycentrics depend only on the triangle and the sample (never on the rectangle drawn or
+//! on which pixels share its SIMD lanes), each tile receives its triangles in ascending index
+//! order (so the strict depth test keeps the same fragment on ties), the shaded samples are
+//! what the resolve computes from the visibility samples, and the resolve of a pixel reads
+//! only that pixel's samples.
 
-use super::resolve::{Resolve, Target, VisView};
-use super::{RenderError, Renderer, Scene, key, shade::make_shader};
+use super::resolve::{Resolve, Target, VisView, shaded_in_raster};
+use super::shade::{Shader, VertexEmit, make_shader};
+use super::{RenderError, Renderer, Scene, key};
 use crate::raster::pipeline::TileGrid;
-use crate::raster::{RasterStats, Rect, draw_visibility_tile};
+use crate::raster::{RasterStats, Rect, draw_tile_with, draw_visibility_tile};
 use alloc::vec;
 use alloc::vec::Vec;
 use tiny_skia::Pixmap;
@@ -36,20 +43,25 @@ pub(super) fn add_stats(a: RasterStats, b: RasterStats) -> RasterStats {
     }
 }
 
-/// One tile's visibility buffers, reused from tile to tile.
+/// One tile's buffers, reused from tile to tile: depth, and either the visibility samples
+/// (triangle, barycentrics) or, for per-vertex shading, the shaded red, green and blue
+/// planes (the other kind left empty).
 struct TileBuffers {
     depth: Vec<f32>,
     tri: Vec<u32>,
     bary: Vec<[f32; 2]>,
+    planes: [Vec<f32>; 3],
 }
 
 impl TileBuffers {
-    fn new() -> Self {
+    fn new(shaded: bool) -> Self {
         let n = (TILE_W * TILE_H) as usize;
+        let (m, p) = if shaded { (0, n) } else { (n, 0) };
         Self {
             depth: vec![1.0; n],
-            tri: vec![0; n],
-            bary: vec![[0.0; 2]; n],
+            tri: vec![0; m],
+            bary: vec![[0.0; 2]; m],
+            planes: [vec![0.0; p], vec![0.0; p], vec![0.0; p]],
         }
     }
 }
@@ -128,6 +140,7 @@ impl Renderer {
         let width = f.width as usize;
         let strip_rows = (grid.th / s).max(1) as usize;
         let background = self.options.background;
+        let shaded = shaded_in_raster(f, &shader, background);
         let shader = &shader;
         let pipe = &pipe;
         // Strip `ty` of tiles: output rows `ty·th/s ..`.
@@ -180,13 +193,6 @@ impl Renderer {
                 let stride = (sr.x1 - sr.x0) as usize;
                 let n = stride * (sr.y1 - sr.y0) as usize;
 
-                let (Some(depth), Some(tri), Some(bary)) = (
-                    b.depth.get_mut(..n),
-                    b.tri.get_mut(..n),
-                    b.bary.get_mut(..n),
-                ) else {
-                    continue;
-                };
                 let was_plain = plain.get(tx as usize).copied().unwrap_or(false);
                 if !any && (was_plain || empty.empty(pr, &mut target)) {
                     if let Some(p) = plain.get_mut(tx as usize) {
@@ -197,28 +203,50 @@ impl Renderer {
                 if let Some(p) = plain.get_mut(tx as usize) {
                     *p = false;
                 }
+                let Some(depth) = b.depth.get_mut(..n) else {
+                    continue;
+                };
                 depth.fill(1.0);
+                let lists = lists.get(..chunks).unwrap_or(&[]);
+                let view = |depth, tri, bary| VisView {
+                    depth,
+                    tri,
+                    bary,
+                    stride,
+                    sx0: sr.x0 as usize,
+                    sy0: sr.y0 as usize,
+                    covered: pr,
+                };
+                if let (Some(bg), Shader::Vertex { tris, radiance }) = (shaded, shader) {
+                    // Per-vertex radiance interpolated as the fragments are drawn.
+                    let [p0, p1, p2] = &mut b.planes;
+                    let (Some(p0), Some(p1), Some(p2)) =
+                        (p0.get_mut(..n), p1.get_mut(..n), p2.get_mut(..n))
+                    else {
+                        continue;
+                    };
+                    if any {
+                        let mut emit = VertexEmit::new(tris, radiance, [p0, p1, p2]);
+                        draw_tile_with(pipe, lists, sr, depth, &mut emit);
+                    }
+                    let r = Resolve {
+                        f,
+                        vis: view(depth, &[], &[]),
+                        shader,
+                        background,
+                    };
+                    r.pixels_shaded(pr, &mut target, bg, [p0, p1, p2]);
+                    continue;
+                }
+                let (Some(tri), Some(bary)) = (b.tri.get_mut(..n), b.bary.get_mut(..n)) else {
+                    continue;
+                };
                 if any {
-                    draw_visibility_tile(
-                        pipe,
-                        lists.get(..chunks).unwrap_or(&[]),
-                        sr,
-                        depth,
-                        tri,
-                        bary,
-                    );
+                    draw_visibility_tile(pipe, lists, sr, depth, tri, bary);
                 }
                 let r = Resolve {
                     f,
-                    vis: VisView {
-                        depth,
-                        tri,
-                        bary,
-                        stride,
-                        sx0: sr.x0 as usize,
-                        sy0: sr.y0 as usize,
-                        covered: pr,
-                    },
+                    vis: view(depth, tri, bary),
                     shader,
                     background,
                 };
@@ -239,14 +267,17 @@ impl Renderer {
                         .par_chunks_mut(n.max(1))
                         .zip(plain.par_chunks_mut(nx))
                         .enumerate()
-                        .for_each_init(TileBuffers::new, |b, (ty, (out, p))| strip(b, ty, out, p));
+                        .for_each_init(
+                            || TileBuffers::new(shaded.is_some()),
+                            |b, (ty, (out, p))| strip(b, ty, out, p),
+                        );
                 };
                 match &self.pool {
                     Some(p) => p.install(run),
                     None => run(),
                 }
             } else {
-                let mut b = TileBuffers::new();
+                let mut b = TileBuffers::new(shaded.is_some());
                 for (ty, (out, p)) in pixels
                     .chunks_mut(n.max(1))
                     .zip(plain.chunks_mut(nx))
@@ -259,7 +290,7 @@ impl Renderer {
         #[cfg(not(feature = "parallel"))]
         let _ = bands;
         #[cfg(not(feature = "parallel"))]
-        let mut b = TileBuffers::new();
+        let mut b = TileBuffers::new(shaded.is_some());
         #[cfg(not(feature = "parallel"))]
         for (ty, (out, p)) in pixels
             .chunks_mut(n.max(1))
