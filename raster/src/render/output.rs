@@ -202,35 +202,45 @@ pub(crate) const CHUNK: usize = 16;
 
 impl ToneMap {
     /// [`ToneMap::apply`] of `x · scale` for every value of `v`, in place: the same values,
-    /// bit for bit (the same operations in the same order, selects instead of branches).
+    /// bit for bit, with fewer selects where a curve cannot reach an end on its own:
+    /// - every curve is positive for `x > 0` (so only `x > 0` picks between it and 0, which
+    ///   also sends NaN to 0);
+    /// - ACES exceeds 1 from `x ≈ 3.3` on and tends to `2.51 / 2.43`, or is NaN once `x²`
+    ///   overflows, so `min(y, 1)` (`y < 1 ? y : 1`, which takes 1 for NaN) also gives the
+    ///   1 that `apply` returns from `TONE_INPUT_MAX` on; the identity likewise;
+    /// - Reinhard stays at or below 1 (`fl(1 + x) ≥ x`), so only the `TONE_INPUT_MAX` end
+    ///   needs a select (and catches `∞ / ∞`).
+    ///
+    /// Checked against [`ToneMap::apply`] bit for bit (`chunks_equal_the_scalar_path`).
     #[inline]
     pub(crate) fn apply_chunk(self, scale: f32, v: &mut [f32; CHUNK]) {
-        // Each arm: y of the finite positive range, then the ends: NaN and x ≤ 0 → 0,
-        // x ≥ TONE_INPUT_MAX → 1.
         #[inline(always)]
-        fn ends(x: f32, y: f32) -> f32 {
-            let y = if y > 1.0 { 1.0 } else { y };
-            let y = if y < 0.0 { 0.0 } else { y };
-            let y = if x >= TONE_INPUT_MAX { 1.0 } else { y };
+        fn below_one(y: f32) -> f32 {
+            if y < 1.0 { y } else { 1.0 }
+        }
+        #[inline(always)]
+        fn positive(x: f32, y: f32) -> f32 {
             if x > 0.0 { y } else { 0.0 }
         }
         match self {
             Self::None => {
                 for c in v.iter_mut() {
                     let x = *c * scale;
-                    *c = ends(x, x);
+                    *c = positive(x, below_one(x));
                 }
             }
             Self::Reinhard => {
                 for c in v.iter_mut() {
                     let x = *c * scale;
-                    *c = ends(x, x / (1.0 + x));
+                    let y = x / (1.0 + x);
+                    *c = positive(x, if x >= TONE_INPUT_MAX { 1.0 } else { y });
                 }
             }
             Self::Aces => {
                 for c in v.iter_mut() {
                     let x = *c * scale;
-                    *c = ends(x, (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14));
+                    let y = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
+                    *c = positive(x, below_one(y));
                 }
             }
         }
@@ -313,6 +323,11 @@ mod tests {
             s ^= s << 5;
             // Positive floats from 2^-40 to 2^40, uniform in the bits.
             vals.push(f32::from_bits(0x2b80_0000 + s % 0x2800_0000));
+            // And every other positive float, subnormals to `f32::MAX` (where `x²`
+            // overflows), either sign.
+            let any = s.rotate_left(7) % 0x7f80_0000;
+            vals.push(f32::from_bits(any));
+            vals.push(-f32::from_bits(any));
         }
         for tm in [ToneMap::None, ToneMap::Reinhard, ToneMap::Aces] {
             for scale in [1.0f32, 0.37, 4.0] {
