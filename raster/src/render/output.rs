@@ -2,6 +2,7 @@
 
 use super::ToneMap;
 use alloc::boxed::Box;
+use wide::f32x4;
 
 /// Exposed linear values from this on map to exactly 1 (every curve is within `1e-6` of 1
 /// there; it keeps `x²` finite).
@@ -59,10 +60,13 @@ pub struct SrgbEncoder {
     thresholds: Box<[f32; 257]>,
     /// Code at `j / 4096`, `j = 0..=4096`.
     guess: Box<[u8; BUCKETS + 1]>,
-    /// Per bucket `j`, `(thresholds[guess[j] + 1], guess[j])`: the one threshold the bucket
-    /// may hold (or `+∞`) and its guess, side by side for the chunked encoder; `(+∞, 255)`
-    /// past `j = 4096` (so that the chunked encoder indexes it with a mask, not a clamp).
-    next: Box<[(f32, u32); 2 * BUCKETS]>,
+    /// Per bucket `j`, the guess `g = guess[j]` and the one threshold `th =
+    /// thresholds[g + 1]` the bucket may hold (`+∞` after 255) packed for the chunked
+    /// encoder as `g·2³² + (2³² − bits(th))`: adding a value's bits carries into the guess
+    /// exactly when `bits(x) ≥ bits(th)`, which for non-negative floats is `x ≥ th`. Past
+    /// `j = 4096` the entry of 255 (so that the chunked encoder indexes it with a mask, not
+    /// a clamp).
+    next: Box<[u64; 2 * BUCKETS]>,
 }
 
 impl Default for SrgbEncoder {
@@ -95,10 +99,12 @@ impl SrgbEncoder {
         for (j, g) in guess.iter_mut().enumerate() {
             *g = srgb_u8_reference(j as f32 / BUCKETS as f32);
         }
-        let mut next = Box::new([(f32::INFINITY, 255u32); 2 * BUCKETS]);
+        // Every threshold is positive (bits ≥ 1), so `2³² − bits` fits in 32 bits.
+        let pack = |g: u8, th: f32| (u64::from(g) << 32) + ((1u64 << 32) - u64::from(th.to_bits()));
+        let mut next = Box::new([pack(255, f32::INFINITY); 2 * BUCKETS]);
         for (n, &g) in next.iter_mut().zip(guess.iter()) {
             let th = t.get(usize::from(g) + 1).copied().unwrap_or(f32::INFINITY);
-            *n = (th, u32::from(g));
+            *n = pack(g, th);
         }
         Self {
             thresholds: t,
@@ -127,28 +133,26 @@ impl SrgbEncoder {
         (g + usize::from(x >= t)).min(255) as u8
     }
 
-    /// [`SrgbEncoder::encode`] of every value of `v`, each already in `[0, 1]` (a tone
-    /// map's output), without the range checks: the same codes there (`0` at `0`, whose
-    /// bucket's guess is 0 and the first threshold positive; `255` at `1`, whose guess is 255
-    /// and the next threshold `+∞`). Outside `[0, 1]` the codes are unspecified (the index is
-    /// masked, never out of bounds).
+    /// [`SrgbEncoder::encode`] of every value of `v`, each already in `[0, 1]` and not `−0`
+    /// (a tone map's output), without the range checks: the same codes there (`0` at `0`,
+    /// whose bucket's guess is 0 and the first threshold positive; `255` at `1`, whose guess
+    /// is 255 and the next threshold `+∞`). Outside that range the codes are unspecified
+    /// (the index is masked, never out of bounds).
     #[inline]
     pub(crate) fn encode_chunk(&self, v: &[f32; CHUNK], out: &mut [u8; CHUNK]) {
-        // The bucket ⌊x·4096⌋ (x·4096 is exact, a power of two) without a float → int
-        // conversion: adding 2^23 rounds t = x·4096 ∈ [0, 4096] to the nearest integer n in
-        // the low mantissa bits; n − 1 where that rounded up.
-        const MAGIC: f32 = 8_388_608.0;
-        let mut j = [0u32; CHUNK];
-        for (j, &x) in j.iter_mut().zip(v) {
-            let t = x * BUCKETS as f32;
-            let r = t + MAGIC;
-            let n = r.to_bits().wrapping_sub(MAGIC.to_bits());
-            *j = n.wrapping_sub(u32::from(r - MAGIC > t));
+        // The bucket ⌊x·4096⌋ (x·4096 is exact, a power of two, and in [0, 4096]: truncation
+        // is the floor), four lanes at a time.
+        let mut j = [0i32; CHUNK];
+        for (j, x) in j.chunks_exact_mut(4).zip(v.chunks_exact(4)) {
+            let x: [f32; 4] = x.try_into().unwrap_or([0.0; 4]);
+            let t = (f32x4::from(x) * f32x4::splat(BUCKETS as f32)).fast_trunc_int();
+            j.copy_from_slice(&t.to_array());
         }
         for ((o, &x), &j) in out.iter_mut().zip(v).zip(&j) {
-            let (th, g) = self.next[j as usize & (2 * BUCKETS - 1)];
-            // `g + 1 ≤ 255` wherever `x ≥ th` can hold: the guess 255 has `th = +∞`.
-            *o = (g + u32::from(x >= th)) as u8;
+            let e = self.next[j as usize & (2 * BUCKETS - 1)];
+            // The guess, plus one where the bits reach the threshold's (`g + 1 ≤ 255` there:
+            // the guess 255 has `th = +∞`).
+            *o = ((e + u64::from(x.to_bits())) >> 32) as u8;
         }
     }
 
