@@ -289,6 +289,33 @@ fn tiled_render_equals_the_phases_bit_for_bit() {
     }
 }
 
+/// Per-vertex shading at one sample per pixel over a colour background, large enough that
+/// the bunny's tiles are shaded as their fragments are drawn (at most one triangle per 32
+/// samples) and its silhouette and the sphere's dense tiles go through the visibility
+/// buffer — both in one frame, against the phases, bit for bit.
+#[test]
+fn shading_as_drawn_equals_the_phases_bit_for_bit() {
+    for case in cases() {
+        let t3 = du_transfer::<16>(&case.mesh);
+        let t2 = du_transfer::<9>(&case.mesh);
+        for (w, h) in [(1283, 723), (640, 361)] {
+            for cull in [Cull::Back, Cull::None] {
+                for threads in [1, 2] {
+                    let mut o = options(&case, w, h);
+                    o.shading = Shading::Vertex;
+                    o.background = Background::Color([0.05, 0.1, 0.2]);
+                    o.cull = cull;
+                    o.threads = threads;
+                    for tonemap in [ToneMap::Aces, ToneMap::Reinhard, ToneMap::None] {
+                        o.tonemap = tonemap;
+                        check(&case, o, &t3, &t2, false);
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// After `render`, a new light with `relight` + `resolve` (no new rasterization) gives the
 /// frame `render` gives under that light.
 #[test]

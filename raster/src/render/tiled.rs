@@ -1,10 +1,13 @@
 //! The fused, tiled frame of [`Renderer::render`]: the triangles are binned to screen tiles
 //! once, then each tile is rasterized into a small visibility buffer that stays in cache and
 //! resolved straight into the pixmap. With per-vertex shading, one sample per pixel and a
-//! colour background (the common relight frame) a tile holds shaded samples instead: each
+//! colour background (the common relight frame) a tile binned few triangles for its size
+//! (at most one per [`FORWARD_MIN_PIXELS`] samples) holds shaded samples instead: each
 //! fragment's radiance is interpolated as it is drawn, four pixels at a time in SIMD lanes
 //! ([`VertexEmit`]), into red, green and blue planes, and the resolve only picks plane or
-//! background, tone maps and encodes.
+//! background, tone maps and encodes. Tiles of many small triangles keep the visibility
+//! buffer (spans of a pixel or two fill few lanes, and overdrawn fragments would be shaded
+//! for nothing).
 //!
 //! Same pixels as the separate phases, bit for bit: a sample's coverage, depth and
 //! barycentrics depend only on the triangle and the sample (never on the rectangle drawn or
@@ -43,9 +46,12 @@ pub(super) fn add_stats(a: RasterStats, b: RasterStats) -> RasterStats {
     }
 }
 
-/// One tile's buffers, reused from tile to tile: depth, and either the visibility samples
-/// (triangle, barycentrics) or, for per-vertex shading, the shaded red, green and blue
-/// planes (the other kind left empty).
+/// Tiles binned at most one triangle per this many samples are shaded as their fragments
+/// are drawn (when the frame allows it); denser ones go through the visibility buffer.
+const FORWARD_MIN_PIXELS: usize = 32;
+
+/// One tile's buffers, reused from tile to tile: depth, the visibility samples (triangle,
+/// barycentrics) and, for per-vertex shading, the shaded red, green and blue planes.
 struct TileBuffers {
     depth: Vec<f32>,
     tri: Vec<u32>,
@@ -56,11 +62,11 @@ struct TileBuffers {
 impl TileBuffers {
     fn new(shaded: bool) -> Self {
         let n = (TILE_W * TILE_H) as usize;
-        let (m, p) = if shaded { (0, n) } else { (n, 0) };
+        let p = if shaded { n } else { 0 };
         Self {
             depth: vec![1.0; n],
-            tri: vec![0; m],
-            bary: vec![[0.0; 2]; m],
+            tri: vec![0; n],
+            bary: vec![[0.0; 2]; n],
             planes: [vec![0.0; p], vec![0.0; p], vec![0.0; p]],
         }
     }
@@ -185,11 +191,12 @@ impl Renderer {
                     y1: sr.y1 / s,
                 };
                 let mut lists: [&[u32]; MAX_CHUNKS] = [&[]; MAX_CHUNKS];
-                let mut any = false;
+                let mut count = 0usize;
                 for (c, l) in lists.iter_mut().enumerate().take(chunks) {
                     *l = bins.get(c * nt + t).map_or(&[], Vec::as_slice);
-                    any |= !l.is_empty();
+                    count += l.len();
                 }
+                let any = count > 0;
                 let stride = (sr.x1 - sr.x0) as usize;
                 let n = stride * (sr.y1 - sr.y0) as usize;
 
@@ -217,7 +224,13 @@ impl Renderer {
                     sy0: sr.y0 as usize,
                     covered: pr,
                 };
-                if let (Some(bg), Shader::Vertex { tris, radiance }) = (shaded, shader) {
+                // Shading as the fragments are drawn pays off for triangles of many pixels
+                // (a span's SIMD lanes full, little overdraw); a tile of many small ones
+                // keeps the visibility buffer. The same pixels either way.
+                let forward = count.saturating_mul(FORWARD_MIN_PIXELS) <= n;
+                if let (Some(bg), Shader::Vertex { tris, radiance }, true) =
+                    (shaded, shader, forward)
+                {
                     // Per-vertex radiance interpolated as the fragments are drawn.
                     let [p0, p1, p2] = &mut b.planes;
                     let (Some(p0), Some(p1), Some(p2)) =
