@@ -25,8 +25,7 @@ use shlight_core::ShRgb;
 use shlight_core::sky::{
     MAX_TURBIDITY, MIN_TURBIDITY, SkyError, SkyModel, SkyParams, SkyTable, SolarTime, SunPosition,
 };
-use shlight_raster::raster::Mat4;
-use shlight_raster::render::{RenderOptions, Renderer, Scene, SceneTransfer, Shading};
+use shlight_raster::render::{Scene, SceneTransfer, Shading};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -328,20 +327,7 @@ fn animate(args: &AnimateArgs) -> Result<(), CliError> {
     setup::print_mesh(&args.common, &prepared);
     let mesh = &prepared.mesh;
     // The camera and the renderer are checked before the precompute, which may be long.
-    let options = RenderOptions {
-        width: args.view.width,
-        height: args.view.height,
-        camera: crate::render_cmd::camera(mesh, &args.view)?,
-        model: Mat4::IDENTITY,
-        ssaa: args.view.ssaa,
-        cull: args.view.cull,
-        shading: args.view.shading,
-        exposure: args.view.exposure,
-        tonemap: args.view.tonemap,
-        background: args.view.background,
-        threads: 0,
-    };
-    let mut renderer = Renderer::new(options).map_err(render_error)?;
+    let mut renderer = crate::render_cmd::renderer(mesh, &args.view)?;
     let needs_transfer = matches!(args.view.shading, Shading::Vertex | Shading::Pixel);
     let obtained = if needs_transfer {
         Some(setup::transfer(&args.common, &prepared)?)

@@ -36,21 +36,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     let radiance = setup::light_radiance(&args.common)?;
     let mesh = &prepared.mesh;
     // The camera and the renderer are checked before the precompute, which may be long.
-    let options = RenderOptions {
-        width: args.view.width,
-        height: args.view.height,
-        camera: camera(mesh, &args.view)?,
-        model: Mat4::IDENTITY,
-        ssaa: args.view.ssaa,
-        cull: args.view.cull,
-        shading: args.view.shading,
-        exposure: args.view.exposure,
-        tonemap: args.view.tonemap,
-        background: args.view.background,
-        // All of the current pool's threads: the pool is `--threads` big.
-        threads: 0,
-    };
-    let mut renderer = Renderer::new(options).map_err(render_error)?;
+    let mut renderer = renderer(mesh, &args.view)?;
     let needs_transfer = matches!(args.view.shading, Shading::Vertex | Shading::Pixel);
     let obtained = if needs_transfer {
         let got = setup::transfer(&args.common, &prepared)?;
@@ -109,6 +95,28 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     times.total = start.elapsed().as_secs_f64();
     say!("{times}");
     Ok(())
+}
+
+/// The renderer of `view` for `mesh` ([`camera`], identity model, all of the current pool's
+/// threads: the pool is `--threads` big).
+///
+/// # Errors
+/// As [`camera`], and [`render_error`] of what [`Renderer::new`] refuses.
+pub(crate) fn renderer(mesh: &Mesh, view: &View) -> Result<Renderer, CliError> {
+    let options = RenderOptions {
+        width: view.width,
+        height: view.height,
+        camera: camera(mesh, view)?,
+        model: Mat4::IDENTITY,
+        ssaa: view.ssaa,
+        cull: view.cull,
+        shading: view.shading,
+        exposure: view.exposure,
+        tonemap: view.tonemap,
+        background: view.background,
+        threads: 0,
+    };
+    Renderer::new(options).map_err(render_error)
 }
 
 /// The command-line error of a renderer error: a camera or image size that cannot be used
