@@ -7,8 +7,9 @@
 //! whose triangles are then culled by their own boxes: on the 200k-triangle dragon 4 % of the
 //! slots stay empty instead of 24 %) and flattened depth-first into one array of 128-byte
 //! nodes that hold their children's boxes in structure-of-arrays form, so one node fetch
-//! decides which of four children a ray enters with four-lane arithmetic. Triangles are stored in leaf order as vertex indices into
-//! a copy of the positions renumbered by first use (12 + 12 bytes per triangle and vertex).
+//! decides which of four children a ray enters with four-lane arithmetic. Triangles are
+//! stored in leaf order as vertex indices into a copy of the positions renumbered by first
+//! use (12 + 12 bytes per triangle and vertex).
 //!
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
 //!   input gives the same tree, bit for bit, on every run and platform.

@@ -52,7 +52,7 @@ pub(crate) mod pipeline;
 
 use alloc::vec;
 use alloc::vec::Vec;
-use pipeline::{Band, Emit, Pipe, VisEmit};
+use pipeline::{Band, Emit, Pipe};
 
 pub use camera::{Camera, CameraError, Mat4, bounding_sphere};
 
@@ -568,6 +568,21 @@ pub(crate) fn draw_visibility_band(
     };
     let mut emit = VisEmit { tri, bary };
     pipe.run(&mut band, &mut emit)
+}
+
+struct VisEmit<'a> {
+    tri: &'a mut [u32],
+    bary: &'a mut [[f32; 2]],
+}
+
+impl Emit for VisEmit<'_> {
+    #[inline]
+    fn emit(&mut self, i: usize, _x: u32, _y: u32, tri: u32, _z: f32, b: [f32; 3]) {
+        if let (Some(t), Some(w)) = (self.tri.get_mut(i), self.bary.get_mut(i)) {
+            *t = tri;
+            *w = [b[1], b[2]];
+        }
+    }
 }
 
 /// Draw the triangles of each list of `lists` in turn (ascending triangle indices, as binned)

@@ -238,9 +238,7 @@ impl Best {
             }
         }
     }
-}
 
-impl Best {
     /// Tests the leaves of node `n` in `mask` (entered, at entry distances `entry`), skipping
     /// those entered beyond the best hit so far. In child order: the answer does not depend
     /// on the order, up to the documented exception (a spurious hit outside its own box).

@@ -739,23 +739,6 @@ pub(crate) fn row_quads(
     cover.min(n)
 }
 
-/// Stores each passing fragment's triangle and its barycentrics 1 and 2 (0 is `1 − b1 − b2`)
-/// in buffers indexed like the depth buffer.
-pub(crate) struct VisEmit<'a> {
-    pub(crate) tri: &'a mut [u32],
-    pub(crate) bary: &'a mut [[f32; 2]],
-}
-
-impl Emit for VisEmit<'_> {
-    #[inline]
-    fn emit(&mut self, i: usize, _x: u32, _y: u32, tri: u32, _z: f32, b: [f32; 3]) {
-        if let (Some(t), Some(w)) = (self.tri.get_mut(i), self.bary.get_mut(i)) {
-            *t = tri;
-            *w = [b[1], b[2]];
-        }
-    }
-}
-
 /// `(row0, row1, col0, col1)`: the pixels of `sc` whose centre (`p·SUB + SUB/2`) lies in the
 /// bounding box of the fixed-point vertices `xs`, `ys` (empty when `row0 > row1` or
 /// `col0 > col1`).

@@ -514,9 +514,10 @@ impl Renderer {
     /// and triangle setup run once, the triangles are binned to screen tiles of
     /// 128 × 32 samples, and each tile is rasterized into a small visibility buffer that stays
     /// in cache and resolved straight into the pixmap (tiles no triangle reaches get the
-    /// background without rasterization; per-vertex shading at one sample per pixel over a
-    /// colour background interpolates the radiance as the fragments are drawn, four pixels at
-    /// a time in SIMD lanes). The whole [`Renderer::visibility`] buffer is not
+    /// background without rasterization; with per-vertex shading at one sample per pixel over
+    /// a colour background, tiles of few triangles for their size interpolate the radiance as
+    /// the fragments are drawn, four pixels at a time in SIMD lanes). The whole
+    /// [`Renderer::visibility`] buffer is not
     /// drawn (it keeps what the last [`Renderer::rasterize`] drew). Afterwards
     /// [`Renderer::relight`] + [`Renderer::resolve`] re-resolve the binned tiles under a new
     /// light, and [`Renderer::resolve_linear`] draws the whole buffer it needs itself.

@@ -378,9 +378,9 @@ impl Resolve<'_> {
     /// [`Resolve::pixels`] for one sample per pixel, a colour background and per-vertex
     /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold
     /// each covered sample's red, green and blue, indexed like the view's depth (its
-    /// triangles and barycentrics are not read). The same pixels as [`Resolve::pixels`] of
-    /// the visibility samples those planes were shaded from.
-    /// `bg` is the colour background ([`shaded_in_raster`] says when this applies).
+    /// triangles and barycentrics are not read), and `bg` is the colour background
+    /// ([`shaded_in_raster`] says when this applies). The same pixels as [`Resolve::pixels`]
+    /// of the visibility samples those planes were shaded from.
     pub(super) fn pixels_shaded(
         &self,
         rect: Rect,
@@ -551,12 +551,27 @@ impl Resolve<'_> {
     }
 }
 
-/// The colour background when a frame's resolve can take per-vertex shading done in the
-/// rasterizer ([`Resolve::pixels_shaded`]): one sample per pixel, per-vertex shading and a
-/// colour background — the case [`Resolve::pixels`] takes its fast path for.
-pub(super) fn shaded_in_raster(f: &Frame, shader: &Shader<'_>, bg: Background) -> Option<[f32; 3]> {
+/// What per-vertex shading done in the rasterizer needs: the colour background and the
+/// per-vertex shader's triangles and radiance.
+#[derive(Clone, Copy)]
+pub(super) struct InRaster<'s> {
+    pub(super) bg: [f32; 3],
+    pub(super) tris: &'s [[u32; 3]],
+    pub(super) radiance: &'s [[f32; 3]],
+}
+
+/// When a frame's resolve can take per-vertex shading done in the rasterizer
+/// ([`Resolve::pixels_shaded`]): one sample per pixel, per-vertex shading and a colour
+/// background — the case [`Resolve::pixels`] takes its fast path for.
+pub(super) fn shaded_in_raster<'s>(
+    f: &Frame,
+    shader: &Shader<'s>,
+    bg: Background,
+) -> Option<InRaster<'s>> {
     match (f.ssaa, shader, bg) {
-        (1, Shader::Vertex { .. }, Background::Color(c)) => Some(c),
+        (1, &Shader::Vertex { tris, radiance }, Background::Color(bg)) => {
+            Some(InRaster { bg, tris, radiance })
+        }
         _ => None,
     }
 }

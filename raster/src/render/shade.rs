@@ -41,9 +41,9 @@ pub(crate) fn vertex(tris: &[[u32; 3]], radiance: &[[f32; 3]], tri: u32, b: [f32
 /// three planes (red, green, blue) indexed like the depth buffer. A triangle's corner
 /// radiance is looked up once for its run of fragments.
 pub(crate) struct VertexEmit<'a> {
-    pub(crate) tris: &'a [[u32; 3]],
-    pub(crate) radiance: &'a [[f32; 3]],
-    pub(crate) planes: [&'a mut [f32]; 3],
+    tris: &'a [[u32; 3]],
+    radiance: &'a [[f32; 3]],
+    planes: [&'a mut [f32]; 3],
     /// The triangle of the cached corners (`None`: nothing cached yet).
     last: Option<u32>,
     /// That triangle's corner radiance (`None`: an index out of range, shaded black).
@@ -64,9 +64,7 @@ impl<'a> VertexEmit<'a> {
             corners: None,
         }
     }
-}
 
-impl VertexEmit<'_> {
     /// Caches triangle `tri`'s corner radiance.
     #[inline(always)]
     fn look_up(&mut self, tri: u32) {

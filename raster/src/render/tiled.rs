@@ -16,8 +16,8 @@
 //! what the resolve computes from the visibility samples, and the resolve of a pixel reads
 //! only that pixel's samples.
 
-use super::resolve::{Resolve, Target, VisView, shaded_in_raster};
-use super::shade::{Shader, VertexEmit, make_shader};
+use super::resolve::{InRaster, Resolve, Target, VisView, shaded_in_raster};
+use super::shade::{VertexEmit, make_shader};
 use super::{RenderError, Renderer, Scene, key};
 use crate::raster::pipeline::TileGrid;
 use crate::raster::{RasterStats, Rect, draw_tile_with, draw_visibility_tile};
@@ -228,9 +228,7 @@ impl Renderer {
                 // (a span's SIMD lanes full, little overdraw); a tile of many small ones
                 // keeps the visibility buffer. The same pixels either way.
                 let forward = count.saturating_mul(FORWARD_MIN_PIXELS) <= n;
-                if let (Some(bg), Shader::Vertex { tris, radiance }, true) =
-                    (shaded, shader, forward)
-                {
+                if let (Some(InRaster { bg, tris, radiance }), true) = (shaded, forward) {
                     // Per-vertex radiance interpolated as the fragments are drawn.
                     let [p0, p1, p2] = &mut b.planes;
                     let (Some(p0), Some(p1), Some(p2)) =
