@@ -14,9 +14,11 @@
 //! perspective-correct interpolated attributes.
 //!
 //! Determinism: a pixel's coverage, depth and attributes depend only on the triangle and the
-//! pixel coordinates (integer edge functions stepped exactly along the row, then `f32`
-//! barycentrics from those integers), never on the scissor, so a frame rendered as several
-//! row bands ([`RasterOptions::scissor`]) is bit-identical to one pass.
+//! pixel coordinates (integer edge functions stepped exactly along the row; the `f32`
+//! screen weights of a pixel are those of the first pixel of the triangle's whole row,
+//! converted once, plus the pixel's distance from it times the per-pixel step), never on the
+//! scissor, so a frame rendered as several row bands ([`RasterOptions::scissor`]) or tiles is
+//! bit-identical to one pass.
 //!
 //! Every vertex is projected once per draw (outcode, and fixed-point screen position for
 //! vertices inside every plane); a triangle whose vertices are all inside goes straight to

@@ -428,8 +428,10 @@ impl Pipe<'_> {
         ];
         let z = [vs[0].z as f32, vs[1].z as f32, vs[2].z as f32];
         let k = TriConsts {
-            step: [ea[0] * SUB, ea[1] * SUB],
-            inv_area,
+            step: [
+                (ea[0] * SUB) as f32 * inv_area,
+                (ea[1] * SUB) as f32 * inv_area,
+            ],
             r,
             z,
             swap,
@@ -437,9 +439,13 @@ impl Pipe<'_> {
             corners: t.corners,
             id,
         };
-        // Narrow triangles find each row's span by testing the few pixels of the bounding
-        // box (the same exact integer test); wide ones solve it with three divisions.
-        let narrow = col1 - col0 < NARROW_PIXELS;
+        // Each row's span is first found whole, as if nothing were clipped (`lo_u..=hi_u`),
+        // then clipped to the band: its first pixel is where the row's weights start from,
+        // the same whatever the band or tile. Narrow triangles find it by testing the few
+        // pixels of their bounding box (the same exact integer test); wide ones solve it with
+        // three divisions.
+        let (ucol0, ucol1) = centre_cols([v0.x, v1.x, v2.x]);
+        let narrow = ucol1 - ucol0 < NARROW_PIXELS;
         let stride = band.stride;
         let bx0 = band.x0 as usize;
         // Wide triangles: each edge's bound on a row's pixels, an exact quotient stepped
@@ -459,26 +465,26 @@ impl Pipe<'_> {
                 }
             }
             let ys = py * SUB + half;
-            let mut lo = col0;
-            let mut hi = col1;
+            let mut lo = i64::MIN;
+            let mut hi = i64::MAX;
             let mut k_at = [0i64; 3];
             for k in 0..3 {
                 // E(x) = A·xs + K with xs = px·SUB + half; need E ≥ bias.
                 k_at[k] = eb[k] * (ys - eo[k].1) - ea[k] * eo[k].0;
             }
             if narrow {
-                lo = col1 + 1;
-                hi = col0 - 1;
+                lo = ucol1 + 1;
+                hi = ucol0 - 1;
                 // Branch-free: tiny triangles make these tests unpredictable. The edge
                 // functions are stepped exactly (integers) from the first column.
-                let xs = col0 * SUB + half;
+                let xs = ucol0 * SUB + half;
                 let mut e = [
                     ea[0] * xs + k_at[0],
                     ea[1] * xs + k_at[1],
                     ea[2] * xs + k_at[2],
                 ];
                 let st = [ea[0] * SUB, ea[1] * SUB, ea[2] * SUB];
-                for px in col0..=col1 {
+                for px in ucol0..=ucol1 {
                     let inside = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2]);
                     lo = if inside { lo.min(px) } else { lo };
                     hi = if inside { px } else { hi };
@@ -509,10 +515,14 @@ impl Pipe<'_> {
                     });
                 }
             }
+            // The whole span (not empty: some edge has `A > 0`, some `A < 0`, as the three
+            // sum to 0 and the area is not), then clipped.
+            let lo_u = lo;
+            let (lo, hi) = (lo.max(col0), hi.min(col1));
             if lo > hi {
                 continue;
             }
-            let xs = lo * SUB + half;
+            let xs = lo_u * SUB + half;
             let y = py as u32;
             let row = (y - band.y0) as usize * stride;
             let span = RowSpan {
@@ -520,8 +530,11 @@ impl Pipe<'_> {
                 lo,
                 hi,
                 i0: row.wrapping_add((lo as usize).wrapping_sub(bx0)),
-                e0i: ea[0] * xs + k_at[0],
-                e1i: ea[1] * xs + k_at[1],
+                first: lo_u,
+                e: [
+                    (ea[0] * xs + k_at[0]) as f32 * inv_area,
+                    (ea[1] * xs + k_at[1]) as f32 * inv_area,
+                ],
                 k: &k,
             };
             emit.row(&span, band.depth.as_deref_mut());
@@ -531,10 +544,9 @@ impl Pipe<'_> {
 
 /// The per-triangle constants of a fan triangle's fragments (see [`Pipe::scan`]).
 pub(crate) struct TriConsts<'t> {
-    /// Edge functions 0 and 1 grow by these from one pixel to the next of a row.
-    step: [i64; 2],
-    /// `1 / area` (twice the area, in sub-pixel units squared).
-    inv_area: f32,
+    /// Screen weights 0 and 1 grow by these from one pixel to the next of a row (the exact
+    /// integer steps of the edge functions, rounded, times `inv_area`).
+    step: [f32; 2],
     /// Each ordered vertex's `1/w`, normalised by the largest.
     r: [f32; 3],
     /// Each ordered vertex's depth.
@@ -550,12 +562,14 @@ pub(crate) struct TriConsts<'t> {
 }
 
 impl TriConsts<'_> {
-    /// Screen-space weights and depth of the pixel with exact edge values `e0i`, `e1i`.
+    /// Screen-space weights and depth of the pixel `n` pixels after the first of a row whose
+    /// weights 0 and 1 are `e` there (see [`RowSpan`]).
     #[inline(always)]
-    fn weights(&self, e0i: i64, e1i: i64) -> ([f32; 3], f32) {
-        let (inv_area, z) = (self.inv_area, self.z);
-        let e0 = e0i as f32 * inv_area;
-        let e1 = e1i as f32 * inv_area;
+    fn weights(&self, e: [f32; 2], n: i64) -> ([f32; 3], f32) {
+        let z = self.z;
+        let n = n as f32;
+        let e0 = e[0] + n * self.step[0];
+        let e1 = e[1] + n * self.step[1];
         let e2 = 1.0 - e0 - e1;
         let zf = (e0 * z[0] + e1 * z[1] + e2 * z[2]).clamp(0.0, 1.0);
         ([e0, e1, e2], zf)
@@ -593,15 +607,21 @@ impl TriConsts<'_> {
 }
 
 /// One row's run of a fan triangle's pixels, `lo..=hi` of row `y`, all inside it (before the
-/// depth test); pixel `lo` is at index `i0` of the band's buffers and has the exact edge
-/// values `e0i`, `e1i`.
+/// depth test); pixel `lo` is at index `i0` of the band's buffers.
+///
+/// The screen weights of pixel `px` are `e + (px − first)·step` (weights 0 and 1; weight 2
+/// is `1 −` their sum), where `first` is the first pixel of the triangle's whole row, before
+/// any clipping to a band, tile or scissor, and `e` the exact edge values there rounded to
+/// `f32` once and times `1/area`: each pixel's value is the same whichever band or tile
+/// draws it, and, as the weights of a row's pixels all lie in `[0, 1]`, within a few `f32`
+/// ulps of `1` of the exact ones.
 pub(crate) struct RowSpan<'k> {
     pub(crate) y: u32,
     pub(crate) lo: i64,
     pub(crate) hi: i64,
     pub(crate) i0: usize,
-    pub(crate) e0i: i64,
-    pub(crate) e1i: i64,
+    pub(crate) first: i64,
+    pub(crate) e: [f32; 2],
     pub(crate) k: &'k TriConsts<'k>,
 }
 
@@ -609,12 +629,9 @@ impl<'k> RowSpan<'k> {
     /// The span without its first `n` pixels.
     #[inline(always)]
     pub(crate) fn after(&self, n: usize) -> Self {
-        let m = n as i64;
         Self {
-            lo: self.lo + m,
+            lo: self.lo + n as i64,
             i0: self.i0.wrapping_add(n),
-            e0i: self.e0i + m * self.k.step[0],
-            e1i: self.e1i + m * self.k.step[1],
             ..*self
         }
     }
@@ -630,11 +647,8 @@ pub(crate) fn row_fragments<E: Emit + ?Sized>(
     mut depth: Option<&mut [f32]>,
 ) {
     let k = s.k;
-    let (mut e0i, mut e1i) = (s.e0i, s.e1i);
     for (n, px) in (s.lo..=s.hi).enumerate() {
-        let (e, zf) = k.weights(e0i, e1i);
-        e0i += k.step[0];
-        e1i += k.step[1];
+        let (e, zf) = k.weights(s.e, px - s.first);
         let i = s.i0.wrapping_add(n);
         if let Some(d) = depth.as_deref_mut() {
             let Some(slot) = d.get_mut(i) else { continue };
@@ -668,8 +682,8 @@ pub(crate) struct Quad {
 /// before it. Returns how many of the span's pixels it did (0 for a clipped triangle or a
 /// span outside `depth`); the caller does the rest with [`row_fragments`].
 ///
-/// Each lane's values are those of [`row_fragments`] bit for bit (the same exact edge values
-/// rounded once, the same operations in the same order), except that the depth is clamped
+/// Each lane's values are those of [`row_fragments`] bit for bit (the same weights from the
+/// row's first pixel, the same operations in the same order), except that the depth is clamped
 /// to `[0, 1]` by `maxps`/`minps`, which give `+0` where the scalar `clamp` keeps `−0`: the
 /// same comparisons.
 #[inline(always)]
@@ -691,30 +705,27 @@ pub(crate) fn row_quads(
     let (None, Some(d)) = (k.corners, depth.get_mut(s.i0..s.i0.wrapping_add(cover))) else {
         return 0;
     };
-    let (inv_area, [z0, z1, z2], [r0, r1, r2]) = (f32x4::splat(k.inv_area), k.z, k.r);
+    let ([z0, z1, z2], [r0, r1, r2]) = (k.z, k.r);
     let (zero, one) = (f32x4::ZERO, f32x4::ONE);
-    let (mut e0i, mut e1i) = (s.e0i, s.e1i);
-    let [st0, st1] = k.step;
-    let lanes = |e: i64, st: i64| {
-        // The exact edge values, each rounded to `f32` once, as the scalar loop does.
-        f32x4::from([
-            e as f32,
-            (e + st) as f32,
-            (e + 2 * st) as f32,
-            (e + 3 * st) as f32,
-        ])
-    };
-    let lane_index = f32x4::from([0.0, 1.0, 2.0, 3.0]);
+    // Splats one by one: `[a, b].map(f32x4::splat)` was built in memory by scalar stores
+    // and read back as vectors, which stalls on store forwarding.
+    let (e0r, e1r) = (f32x4::splat(s.e[0]), f32x4::splat(s.e[1]));
+    let (st0, st1) = (f32x4::splat(k.step[0]), f32x4::splat(k.step[1]));
+    // Each lane's pixel, counted from the row's first (`px − first`, exact in `f32`: the
+    // viewport is far narrower than 2²⁴), and the end of the span.
+    let n0 = (s.lo - s.first) as f32;
+    let mut at = f32x4::from([n0, n0 + 1.0, n0 + 2.0, n0 + 3.0]);
+    let end = f32x4::splat((s.hi + 1 - s.first) as f32);
+    let four = f32x4::splat(QUAD as f32);
     for (q, d) in d.chunks_exact_mut(QUAD).enumerate() {
         let Ok(d) = <&mut [f32; QUAD]>::try_from(d) else {
             continue;
         };
         // Lanes inside the span.
-        let valid = lane_index.cmp_lt(f32x4::splat((n - q * QUAD) as f32));
-        let e0 = lanes(e0i, st0) * inv_area;
-        let e1 = lanes(e1i, st1) * inv_area;
-        e0i += QUAD as i64 * st0;
-        e1i += QUAD as i64 * st1;
+        let valid = at.cmp_lt(end);
+        let e0 = e0r + at * st0;
+        let e1 = e1r + at * st1;
+        at += four;
         let e2 = one - e0 - e1;
         // Plain `maxps`/`minps`: the depth is never NaN inside the span (finite vertices,
         // non-zero area), so their NaN rules do not matter.
@@ -737,6 +748,17 @@ pub(crate) fn row_quads(
         store(q * QUAD, &Quad { pass, b1, b2 });
     }
     cover.min(n)
+}
+
+/// `(col0, col1)`: the columns whose pixel centres (`p·SUB + SUB/2`) lie between the least
+/// and the greatest of the fixed-point `xs`, with no clipping (empty when `col0 > col1`).
+#[inline(always)]
+fn centre_cols(xs: [i64; 3]) -> (i64, i64) {
+    let minx = xs[0].min(xs[1]).min(xs[2]);
+    let maxx = xs[0].max(xs[1]).max(xs[2]);
+    let half = SUB / 2;
+    let b = super::SUBPIXEL_BITS;
+    (-((half - minx) >> b), (maxx - half) >> b)
 }
 
 /// `(row0, row1, col0, col1)`: the pixels of `sc` whose centre (`p·SUB + SUB/2`) lies in the

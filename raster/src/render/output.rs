@@ -133,26 +133,47 @@ impl SrgbEncoder {
         (g + usize::from(x >= t)).min(255) as u8
     }
 
-    /// [`SrgbEncoder::encode`] of every value of `v`, each already in `[0, 1]` and not `−0`
-    /// (a tone map's output), without the range checks: the same codes there (`0` at `0`,
-    /// whose bucket's guess is 0 and the first threshold positive; `255` at `1`, whose guess
-    /// is 255 and the next threshold `+∞`). Outside that range the codes are unspecified
-    /// (the index is masked, never out of bounds).
-    #[inline]
-    pub(crate) fn encode_chunk(&self, v: &[f32; CHUNK], out: &mut [u8; CHUNK]) {
-        // The bucket ⌊x·4096⌋ (x·4096 is exact, a power of two, and in [0, 4096]: truncation
-        // is the floor), four lanes at a time.
+    /// The buckets `⌊x·4096⌋` of a chunk of values in `[0, 1]` for [`SrgbEncoder::pixels`]
+    /// (`x·4096` is exact, a power of two, and in `[0, 4096]`: truncation is the floor), four
+    /// lanes at a time.
+    #[inline(always)]
+    pub(crate) fn buckets(v: &[f32; CHUNK]) -> [i32; CHUNK] {
         let mut j = [0i32; CHUNK];
         for (j, x) in j.chunks_exact_mut(4).zip(v.chunks_exact(4)) {
             let x: [f32; 4] = x.try_into().unwrap_or([0.0; 4]);
             let t = (f32x4::from(x) * f32x4::splat(BUCKETS as f32)).fast_trunc_int();
             j.copy_from_slice(&t.to_array());
         }
-        for ((o, &x), &j) in out.iter_mut().zip(v).zip(&j) {
-            let e = self.next[j as usize & (2 * BUCKETS - 1)];
-            // The guess, plus one where the bits reach the threshold's (`g + 1 ≤ 255` there:
-            // the guess 255 has `th = +∞`).
-            *o = ((e + u64::from(x.to_bits())) >> 32) as u8;
+        j
+    }
+
+    /// The opaque pixels of the first `out.len()` (at most [`CHUNK`]) values of three
+    /// channels, given their buckets ([`SrgbEncoder::buckets`]): per value
+    /// [`SrgbEncoder::encode`] without its range checks, for values already in `[0, 1]` and
+    /// not `−0` (a tone map's output) — the same codes there (`0` at `0`, whose bucket's
+    /// guess is 0 and the first threshold positive; `255` at `1`, whose guess is 255 and the
+    /// next threshold `+∞`); outside that range the codes are unspecified (the index is
+    /// masked, never out of bounds). Each bucket's guess `g` and next threshold `th` are
+    /// packed as `g·2³² + (2³² − bits(th))`, so that adding a value's bits carries exactly
+    /// when `x ≥ th`; each pixel (`r | g << 8 | b << 16 | 255 << 24`, the bytes of a
+    /// [`PremultipliedColorU8`](tiny_skia::PremultipliedColorU8) as a little-endian `u32`)
+    /// is put together in registers and stored once (codes stored byte by byte and read back
+    /// as a vector stall on store forwarding).
+    #[inline(always)]
+    pub(crate) fn pixels(
+        &self,
+        [r, g, b]: [&[f32; CHUNK]; 3],
+        [jr, jg, jb]: [&[i32; CHUNK]; 3],
+        out: &mut [tiny_skia::PremultipliedColorU8],
+    ) {
+        let next: &[u64; 2 * BUCKETS] = &self.next;
+        let code = |x: f32, j: i32| {
+            ((next[j as usize & (2 * BUCKETS - 1)] + u64::from(x.to_bits())) >> 32) as u32
+        };
+        for (i, p) in out.iter_mut().enumerate().take(CHUNK) {
+            let i = i % CHUNK;
+            let c = code(r[i], jr[i]) | code(g[i], jg[i]) << 8 | code(b[i], jb[i]) << 16;
+            *p = bytemuck::cast((c | 0xFF00_0000).to_le_bytes());
         }
     }
 
@@ -297,6 +318,10 @@ impl Display {
 mod tests {
     use super::*;
 
+    fn rotate(t: &[f32; CHUNK], k: usize) -> [f32; CHUNK] {
+        core::array::from_fn(|i| t[(i + k) % CHUNK])
+    }
+
     /// The chunked tone map and encoder against the scalar ones, bit for bit, over values
     /// spread across every octave and the special ones.
     #[test]
@@ -340,8 +365,18 @@ mod tests {
                     v.iter_mut().zip(c).for_each(|(v, c)| *v = *c);
                     let mut t = v;
                     tm.apply_chunk(scale, &mut t);
-                    let mut codes = [0u8; CHUNK];
-                    enc.encode_chunk(&t, &mut codes);
+                    let mut px = [tiny_skia::PremultipliedColorU8::TRANSPARENT; CHUNK];
+                    // Each channel coded in a different lane of the pixels.
+                    let (t1, t2) = (rotate(&t, 5), rotate(&t, 11));
+                    let j = [&t, &t1, &t2].map(SrgbEncoder::buckets);
+                    enc.pixels([&t, &t1, &t2], [&j[0], &j[1], &j[2]], &mut px);
+                    for (i, p) in px.iter().enumerate() {
+                        let code = |t: &[f32; CHUNK], k: usize| enc.encode(t[(i + k) % CHUNK]);
+                        assert_eq!(
+                            [p.red(), p.green(), p.blue(), p.alpha()],
+                            [code(&t, 0), code(&t, 5), code(&t, 11), 255]
+                        );
+                    }
                     for i in 0..CHUNK {
                         let want = tm.apply(v[i] * scale);
                         assert_eq!(
@@ -351,7 +386,6 @@ mod tests {
                             v[i],
                             t[i]
                         );
-                        assert_eq!(codes[i], enc.encode(want), "code of {want}");
                     }
                 }
             }

@@ -1,7 +1,7 @@
 //! The resolve: shade each covered sample, average a pixel's samples in linear light, tone
 //! map and encode; backgrounds.
 
-use super::output::{CHUNK, Display};
+use super::output::{CHUNK, Display, SrgbEncoder};
 use super::shade::{self, Shader};
 use super::{Background, Frame, RenderOptions};
 use crate::Vec3;
@@ -27,17 +27,17 @@ pub(super) fn encode_chunk(
     mut lin: [&mut [f32; CHUNK]; 3],
     px: &mut [PremultipliedColorU8],
 ) {
-    let mut code = [[0u8; CHUNK]; 3];
     for l in &mut lin {
         d.tonemap.apply_chunk(d.scale, l);
     }
-    for (l, c) in lin.iter().zip(&mut code) {
-        d.srgb.encode_chunk(l, c);
-    }
-    let [r, g, b] = &code;
-    for (p, ((&r, &g), &b)) in px.iter_mut().zip(r.iter().zip(g).zip(b)) {
-        *p = opaque([r, g, b]);
-    }
+    let [r, g, b] = lin;
+    let j = [
+        SrgbEncoder::buckets(r),
+        SrgbEncoder::buckets(g),
+        SrgbEncoder::buckets(b),
+    ];
+    let [jr, jg, jb] = &j;
+    d.srgb.pixels([r, g, b], [jr, jg, jb], px);
 }
 
 /// The background pixel (colour) and per-row gradient pixels.
