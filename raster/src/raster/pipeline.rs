@@ -515,8 +515,8 @@ impl Pipe<'_> {
                     });
                 }
             }
-            // The whole span (not empty: some edge has `A > 0`, some `A < 0`, as the three
-            // sum to 0 and the area is not), then clipped.
+            // The whole span (bounded on both sides: some edge has `A > 0`, some `A < 0`, as
+            // the three sum to 0 and the area is not), then clipped.
             let lo_u = lo;
             let (lo, hi) = (lo.max(col0), hi.min(col1));
             if lo > hi {
@@ -714,7 +714,8 @@ pub(crate) fn row_quads(
     // Each lane's pixel, counted from the row's first (`px − first`, exact in `f32`: the
     // viewport is far narrower than 2²⁴), and the end of the span.
     let n0 = (s.lo - s.first) as f32;
-    let mut at = f32x4::from([n0, n0 + 1.0, n0 + 2.0, n0 + 3.0]);
+    // (A splat plus constant lanes: a vector built from four scalars went through memory.)
+    let mut at = f32x4::splat(n0) + f32x4::from([0.0, 1.0, 2.0, 3.0]);
     let end = f32x4::splat((s.hi + 1 - s.first) as f32);
     let four = f32x4::splat(QUAD as f32);
     for (q, d) in d.chunks_exact_mut(QUAD).enumerate() {
@@ -840,12 +841,17 @@ impl EdgeBound {
     }
 }
 
-/// `⌈a / b⌉` for `b > 0` without an integer division (tens of cycles on common CPUs, and a
-/// wide triangle needs three per row): the `f64` quotient, within one of the exact one for
-/// `|a| < 2^62`, corrected by exact products. Equals [`ceil_div`] (tested).
+/// `⌈a / b⌉` for `b > 0` without an integer division (tens of cycles on common CPUs): the
+/// `f64` quotient (three roundings of `2⁻⁵³`: within one of the exact one when it is below
+/// `2⁵¹`), corrected by exact (saturating) products, one step each way branch-free and then
+/// as many as needed. Equals [`ceil_div`] (tested).
 #[inline]
 fn ceil_div_pos(a: i64, b: i64) -> i64 {
-    let mut q = (a as f64 / b as f64) as i64;
+    let q0 = (a as f64 / b as f64) as i64;
+    // Off by one either way at most for the quotients real triangles give (branch-free:
+    // which way is as good as random); the loops finish larger errors.
+    let mut q = q0 + i64::from(q0.saturating_mul(b) < a)
+        - i64::from(q0.saturating_sub(1).saturating_mul(b) >= a);
     while q.saturating_mul(b) < a {
         q += 1;
     }
@@ -858,7 +864,10 @@ fn ceil_div_pos(a: i64, b: i64) -> i64 {
 /// `⌊a / b⌋` for `b > 0`, as [`ceil_div_pos`]. Equals [`floor_div`] (tested).
 #[inline]
 fn floor_div_pos(a: i64, b: i64) -> i64 {
-    let mut q = (a as f64 / b as f64) as i64;
+    let q0 = (a as f64 / b as f64) as i64;
+    // As in `ceil_div_pos`.
+    let mut q = q0 - i64::from(q0.saturating_mul(b) > a)
+        + i64::from(q0.saturating_add(1).saturating_mul(b) <= a);
     while q.saturating_mul(b) > a {
         q -= 1;
     }

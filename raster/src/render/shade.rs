@@ -48,6 +48,10 @@ pub(crate) struct VertexEmit<'a> {
     last: Option<u32>,
     /// That triangle's corner radiance (`None`: an index out of range, shaded black).
     corners: Option<[[f32; 3]; 3]>,
+    /// The same, each value in four lanes (`[corner][channel]`), for [`row_quads`]: splatted
+    /// once per triangle rather than per row. Zero without corners: the radiance is then `±0`
+    /// (or NaN) where [`vertex`] gives `+0`, the same pixel after any tone map.
+    lanes: [[f32x4; 3]; 3],
 }
 
 impl<'a> VertexEmit<'a> {
@@ -62,6 +66,7 @@ impl<'a> VertexEmit<'a> {
             planes,
             last: None,
             corners: None,
+            lanes: [[f32x4::ZERO; 3]; 3],
         }
     }
 
@@ -75,6 +80,9 @@ impl<'a> VertexEmit<'a> {
                 .get(tri as usize)
                 .and_then(|t| corners(self.radiance, t))
                 .map(|[a, b, c]| [*a, *b, *c]);
+            let c = self.corners.unwrap_or([[0.0; 3]; 3]);
+            let s = |v: [f32; 3]| [f32x4::splat(v[0]), f32x4::splat(v[1]), f32x4::splat(v[2])];
+            self.lanes = [s(c[0]), s(c[1]), s(c[2])];
         }
     }
 }
@@ -88,7 +96,7 @@ impl Emit for VertexEmit<'_> {
             return row_fragments(self, s, None);
         };
         self.look_up(s.k.id);
-        let corners = self.corners;
+        let [x0, x1, x2] = &self.lanes;
         let [pr, pg, pb] = &mut self.planes;
         let done = row_quads(s, depth, |off, q| {
             let i = s.i0.wrapping_add(off);
@@ -105,10 +113,8 @@ impl Emit for VertexEmit<'_> {
                 let Ok(plane) = <&mut [f32; QUAD]>::try_from(plane) else {
                     continue;
                 };
-                // `b0·x0 + b1·x1 + b2·x2`, as `mix3`; black without corners.
-                let v = corners.map_or(f32x4::ZERO, |[x0, x1, x2]| {
-                    b0 * x0[c] + q.b1 * x1[c] + q.b2 * x2[c]
-                });
+                // `b0·x0 + b1·x1 + b2·x2`, as `mix3` (zero lanes without corners).
+                let v = b0 * x0[c] + q.b1 * x1[c] + q.b2 * x2[c];
                 *plane = q.pass.blend(v, f32x4::from(*plane)).into();
             }
         });
