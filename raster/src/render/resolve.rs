@@ -267,22 +267,16 @@ impl Resolve<'_> {
         [0, 1, 2].map(|c| (p.sum[c] + bg[c]) / n)
     }
 
-    /// [`Resolve::pixels`] for one sample per pixel and a colour background `bg`: rows
-    /// outside the covered rectangle and the columns left and right of it are filled with the
-    /// background pixel; inside, [`CHUNK`] pixels at a time are filled by `fill` (uncovered
-    /// ones take `bg`), tone mapped and encoded — the same values as pixel by pixel.
-    ///
-    /// `fill(start, k, lin)` writes the linear values of the `k ≤ CHUNK` samples from index
-    /// `start` of the view's buffers to `lin[channel][..k]` (which holds `bg`) and says
-    /// whether any is covered; `None` when the buffers do not hold those samples (drawn as
-    /// background, as uncovered samples read).
+    /// [`Resolve::pixels`] for one sample per pixel and a colour background: rows outside
+    /// the covered rectangle and the columns left and right of it are filled with the
+    /// background pixel; inside, `chunk(start, px)` writes the pixels `px` (at most
+    /// [`CHUNK`]) of the samples from index `start` of the view's buffers.
     #[inline]
-    fn fast_rows<F>(&self, rect: Rect, out: &mut Target<'_>, bg: [f32; 3], mut fill: F)
+    fn fast_rows<F>(&self, rect: Rect, out: &mut Target<'_>, mut chunk: F)
     where
-        F: FnMut(usize, usize, &mut [[f32; CHUNK]; 3]) -> Option<bool>,
+        F: FnMut(usize, &mut [PremultipliedColorU8]),
     {
         let f = self.f;
-        let d = &f.display;
         let v = &self.vis;
         let (x0, x1) = (rect.x0 as usize, rect.x1 as usize);
         let cov = v.covered;
@@ -309,20 +303,35 @@ impl Resolve<'_> {
             let mut start = v.index(cx0, y);
             for px in mid.chunks_mut(CHUNK) {
                 let k = px.len();
-                let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
-                let any = fill(start, k, &mut lin);
+                chunk(start, px);
                 start = start.wrapping_add(k);
-                if any != Some(true) {
-                    px.fill(f.bg_pixel);
-                    continue;
-                }
-                let [r, g, b] = &mut lin;
-                encode_chunk(d, [r, g, b], px);
             }
         }
     }
 
-    /// [`Resolve::fast_rows`] shading the view's visibility samples with `shade`.
+    /// [`Resolve::fast_rows`] where `fill(start, k, lin)` writes the linear values of the
+    /// `k ≤ CHUNK` samples from index `start` of the view's buffers to `lin[channel][..k]`
+    /// (which holds `bg`) and says whether any is covered (`None` when the buffers do not
+    /// hold those samples: drawn as background, as uncovered samples read); chunks with a
+    /// covered sample are tone mapped and encoded — the same values as pixel by pixel.
+    #[inline]
+    fn fast_rows_lin<F>(&self, rect: Rect, out: &mut Target<'_>, bg: [f32; 3], mut fill: F)
+    where
+        F: FnMut(usize, usize, &mut [[f32; CHUNK]; 3]) -> Option<bool>,
+    {
+        let f = self.f;
+        self.fast_rows(rect, out, |start, px| {
+            let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
+            if fill(start, px.len(), &mut lin) == Some(true) {
+                let [r, g, b] = &mut lin;
+                encode_chunk(&f.display, [r, g, b], px);
+            } else {
+                px.fill(f.bg_pixel);
+            }
+        });
+    }
+
+    /// [`Resolve::fast_rows_lin`] shading the view's visibility samples with `shade`.
     #[inline]
     fn fast_rows_shaded<F: Fn(u32, [f32; 3], f32) -> [f32; 3]>(
         &self,
@@ -332,7 +341,7 @@ impl Resolve<'_> {
         shade: F,
     ) {
         let v = self.vis;
-        self.fast_rows(rect, out, bg, |start, k, lin| {
+        self.fast_rows_lin(rect, out, bg, |start, k, lin| {
             let span = start..start.wrapping_add(k);
             let (dr, tr, br) = (
                 v.depth.get(span.clone())?,
@@ -376,70 +385,66 @@ impl Resolve<'_> {
     }
 
     /// [`Resolve::pixels`] for one sample per pixel, a colour background and per-vertex
-    /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold
-    /// each covered sample's red, green and blue, indexed like the view's depth (its
-    /// triangles and barycentrics are not read), and `bg` is the colour background
-    /// ([`shaded_in_raster`] says when this applies). The same pixels as [`Resolve::pixels`]
-    /// of the visibility samples those planes were shaded from.
+    /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold the
+    /// red, green and blue of every sample, indexed like the view's depth — the shaded value
+    /// where covered, the background colour elsewhere (its triangles and barycentrics are not
+    /// read). Whole chunks are tone mapped in place (the planes are left holding display
+    /// values), a row's last short one through a copy. [`shaded_in_raster`] says when this
+    /// applies; the same pixels as [`Resolve::pixels`] of the visibility samples those planes
+    /// were shaded from.
     pub(super) fn pixels_shaded(
         &self,
         rect: Rect,
         out: &mut Target<'_>,
         bg: [f32; 3],
-        planes: [&[f32]; 3],
+        planes: [&mut [f32]; 3],
     ) {
+        let f = self.f;
         let depth = self.vis.depth;
         let [pr, pg, pb] = planes;
-        self.fast_rows(rect, out, bg, |start, k, lin| {
+        self.fast_rows(rect, out, |start, px| {
+            let k = px.len();
             let span = start..start.wrapping_add(k);
-            let (d, r, g, b) = (
-                depth.get(span.clone())?,
-                pr.get(span.clone())?,
-                pg.get(span.clone())?,
-                pb.get(span)?,
-            );
-            let mut any = false;
-            if let (Ok(d), Ok(r), Ok(g), Ok(b)) = (
-                <&[f32; CHUNK]>::try_from(d),
-                <&[f32; CHUNK]>::try_from(r),
-                <&[f32; CHUNK]>::try_from(g),
-                <&[f32; CHUNK]>::try_from(b),
-            ) {
-                // Plane or background by the coverage mask, four lanes at a time.
-                let one = f32x4::ONE;
-                let bgv = bg.map(f32x4::splat);
-                let mut m = f32x4::ZERO;
-                for (j, (((d, r), g), b)) in d
-                    .chunks_exact(4)
-                    .zip(r.chunks_exact(4))
-                    .zip(g.chunks_exact(4))
-                    .zip(b.chunks_exact(4))
-                    .enumerate()
-                {
-                    let lane = |v: &[f32]| f32x4::from(<[f32; 4]>::try_from(v).unwrap_or([0.0; 4]));
-                    let c = lane(d).cmp_lt(one);
-                    for (ch, v) in [r, g, b].into_iter().enumerate() {
-                        let x: [f32; 4] = c.blend(lane(v), bgv[ch]).into();
-                        if let Some(o) = lin[ch].get_mut(j * 4..j * 4 + 4) {
-                            o.copy_from_slice(&x);
-                        }
-                    }
-                    m |= c;
-                }
-                any = m.any();
+            let Some(d) = depth.get(span.clone()) else {
+                px.fill(f.bg_pixel);
+                return;
+            };
+            // Any sample covered: the least depth below 1, four lanes at a time.
+            let any = if let Ok(d) = <&[f32; CHUNK]>::try_from(d) {
+                let lane =
+                    |i: usize| f32x4::from(<[f32; 4]>::try_from(&d[i..i + 4]).unwrap_or([1.0; 4]));
+                let m = lane(0)
+                    .fast_min(lane(4))
+                    .fast_min(lane(8).fast_min(lane(12)));
+                m.cmp_lt(f32x4::ONE).any()
             } else {
-                for (i, &dv) in d.iter().enumerate().take(CHUNK) {
-                    if dv < 1.0 {
-                        for (l, p) in lin.iter_mut().zip([r, g, b]) {
-                            if let (Some(l), Some(&p)) = (l.get_mut(i), p.get(i)) {
-                                *l = p;
-                            }
-                        }
-                        any = true;
-                    }
+                d.iter().any(|&v| v < 1.0)
+            };
+            let (Some(r), Some(g), Some(b), true) = (
+                pr.get_mut(span.clone()),
+                pg.get_mut(span.clone()),
+                pb.get_mut(span),
+                any,
+            ) else {
+                px.fill(f.bg_pixel);
+                return;
+            };
+            if let (Ok(r), Ok(g), Ok(b)) = (
+                <&mut [f32; CHUNK]>::try_from(&mut *r),
+                <&mut [f32; CHUNK]>::try_from(&mut *g),
+                <&mut [f32; CHUNK]>::try_from(&mut *b),
+            ) {
+                return encode_chunk(&f.display, [r, g, b], px);
+            }
+            // A short chunk: copied, padded with the background.
+            let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
+            for (l, p) in lin.iter_mut().zip([&*r, &*g, &*b]) {
+                for (l, &p) in l.iter_mut().zip(p) {
+                    *l = p;
                 }
             }
-            Some(any)
+            let [r, g, b] = &mut lin;
+            encode_chunk(&f.display, [r, g, b], px);
         });
     }
 
