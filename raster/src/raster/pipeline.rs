@@ -818,9 +818,11 @@ impl EdgeBound {
     fn new(a: i64, b: i64, rhs: i64) -> Self {
         let d = if a == 0 { 1 } else { a.abs() * SUB };
         let v = -rhs;
-        let q = floor_div_pos(v, d);
+        // One `f64` division for both quotients.
+        let inv = 1.0 / d as f64;
+        let q = floor_div_pos_by(v, d, inv);
         let c = b * SUB;
-        let cq = floor_div_pos(c, d);
+        let cq = floor_div_pos_by(c, d, inv);
         Self {
             q,
             rem: v - q * d,
@@ -864,7 +866,15 @@ fn ceil_div_pos(a: i64, b: i64) -> i64 {
 /// `⌊a / b⌋` for `b > 0`, as [`ceil_div_pos`]. Equals [`floor_div`] (tested).
 #[inline]
 fn floor_div_pos(a: i64, b: i64) -> i64 {
-    let q0 = (a as f64 / b as f64) as i64;
+    floor_div_pos_by(a, b, 1.0 / b as f64)
+}
+
+/// [`floor_div_pos`] given `inv_b = 1 / b` in `f64` (one division for several quotients by
+/// `b`): `a · inv_b` rounds four times instead of three, still within one of the exact
+/// quotient below `2⁵⁰`, and the corrections make it exact at any size.
+#[inline]
+fn floor_div_pos_by(a: i64, b: i64, inv_b: f64) -> i64 {
+    let q0 = (a as f64 * inv_b) as i64;
     // As in `ceil_div_pos`.
     let mut q = q0 - i64::from(q0.saturating_mul(b) > a)
         + i64::from(q0.saturating_add(1).saturating_mul(b) <= a);

@@ -385,11 +385,11 @@ impl Resolve<'_> {
     }
 
     /// [`Resolve::pixels`] for one sample per pixel, a colour background and per-vertex
-    /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold the
-    /// red, green and blue of every sample, indexed like the view's depth — the shaded value
-    /// where covered, the background colour elsewhere (its triangles and barycentrics are not
-    /// read). Whole chunks are tone mapped in place (the planes are left holding display
-    /// values), a row's last short one through a copy. [`shaded_in_raster`] says when this
+    /// shading already done fragment by fragment ([`shade::VertexEmit`]): `planes` hold each
+    /// covered sample's red, green and blue, indexed like the view's depth (its triangles and
+    /// barycentrics are not read). Chunks of covered samples only are tone mapped in place
+    /// (the planes are left holding display values), the others through a copy that takes
+    /// the background `bg` where uncovered. [`shaded_in_raster`] says when this
     /// applies; the same pixels as [`Resolve::pixels`] of the visibility samples those planes
     /// were shaded from.
     pub(super) fn pixels_shaded(
@@ -409,39 +409,66 @@ impl Resolve<'_> {
                 px.fill(f.bg_pixel);
                 return;
             };
-            // Any sample covered: the least depth below 1, four lanes at a time.
-            let any = if let Ok(d) = <&[f32; CHUNK]>::try_from(d) {
-                let lane =
-                    |i: usize| f32x4::from(<[f32; 4]>::try_from(&d[i..i + 4]).unwrap_or([1.0; 4]));
-                let m = lane(0)
-                    .fast_min(lane(4))
-                    .fast_min(lane(8).fast_min(lane(12)));
-                m.cmp_lt(f32x4::ONE).any()
-            } else {
-                d.iter().any(|&v| v < 1.0)
-            };
-            let (Some(r), Some(g), Some(b), true) = (
+            let (Some(r), Some(g), Some(b)) = (
                 pr.get_mut(span.clone()),
                 pg.get_mut(span.clone()),
                 pb.get_mut(span),
-                any,
             ) else {
                 px.fill(f.bg_pixel);
                 return;
             };
-            if let (Ok(r), Ok(g), Ok(b)) = (
+            if let (Ok(d), Ok(r), Ok(g), Ok(b)) = (
+                <&[f32; CHUNK]>::try_from(d),
                 <&mut [f32; CHUNK]>::try_from(&mut *r),
                 <&mut [f32; CHUNK]>::try_from(&mut *g),
                 <&mut [f32; CHUNK]>::try_from(&mut *b),
             ) {
+                // Which samples are covered, four lanes at a time.
+                let cov: [f32x4; CHUNK / 4] = core::array::from_fn(|q| {
+                    let l = <[f32; 4]>::try_from(&d[4 * q..4 * q + 4]).unwrap_or([1.0; 4]);
+                    f32x4::from(l).cmp_lt(f32x4::ONE)
+                });
+                let (all, any) = cov
+                    .iter()
+                    .fold((cov[0], cov[0]), |(a, o), &c| (a & c, o | c));
+                if all.all() {
+                    // Every sample covered (the common case inside a mesh): in place.
+                    return encode_chunk(&f.display, [r, g, b], px);
+                }
+                if !any.any() {
+                    return px.fill(f.bg_pixel);
+                }
+                // Plane or background by the coverage mask.
+                let bgv = [
+                    f32x4::splat(bg[0]),
+                    f32x4::splat(bg[1]),
+                    f32x4::splat(bg[2]),
+                ];
+                let mut lin = [[0.0f32; CHUNK]; 3];
+                for ((l, p), bgv) in lin.iter_mut().zip([&*r, &*g, &*b]).zip(bgv) {
+                    for ((l, p), c) in l.chunks_exact_mut(4).zip(p.chunks_exact(4)).zip(cov) {
+                        let v = f32x4::from(<[f32; 4]>::try_from(p).unwrap_or([0.0; 4]));
+                        l.copy_from_slice(&c.blend(v, bgv).to_array());
+                    }
+                }
+                let [r, g, b] = &mut lin;
                 return encode_chunk(&f.display, [r, g, b], px);
             }
-            // A short chunk: copied, padded with the background.
+            // A short chunk, one by one.
             let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
-            for (l, p) in lin.iter_mut().zip([&*r, &*g, &*b]) {
-                for (l, &p) in l.iter_mut().zip(p) {
-                    *l = p;
+            let mut any = false;
+            for (i, &dv) in d.iter().enumerate().take(CHUNK) {
+                if dv < 1.0 {
+                    for (l, p) in lin.iter_mut().zip([&*r, &*g, &*b]) {
+                        if let (Some(l), Some(&p)) = (l.get_mut(i), p.get(i)) {
+                            *l = p;
+                        }
+                    }
+                    any = true;
                 }
+            }
+            if !any {
+                return px.fill(f.bg_pixel);
             }
             let [r, g, b] = &mut lin;
             encode_chunk(&f.display, [r, g, b], px);

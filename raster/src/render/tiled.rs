@@ -236,10 +236,6 @@ impl Renderer {
                     else {
                         continue;
                     };
-                    // Uncovered samples read the background (the resolve does not select).
-                    p0.fill(bg[0]);
-                    p1.fill(bg[1]);
-                    p2.fill(bg[2]);
                     if any {
                         let mut emit =
                             VertexEmit::new(tris, radiance, [&mut *p0, &mut *p1, &mut *p2]);
