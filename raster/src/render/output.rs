@@ -237,7 +237,7 @@ impl ToneMap {
     ///   needs a select (and catches `∞ / ∞`).
     ///
     /// Checked against [`ToneMap::apply`] bit for bit (`chunks_equal_the_scalar_path`).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn apply_chunk(self, scale: f32, v: &mut [f32; CHUNK]) {
         #[inline(always)]
         fn below_one(y: f32) -> f32 {
@@ -268,6 +268,21 @@ impl ToneMap {
                     *c = positive(x, below_one(y));
                 }
             }
+        }
+    }
+}
+
+impl ToneMap {
+    /// [`ToneMap::apply_chunk`] of three chunks (a pixel chunk's channels): one call, one
+    /// choice of curve.
+    #[inline(never)]
+    pub(crate) fn apply_chunks(self, scale: f32, v: [&mut [f32; CHUNK]; 3]) {
+        match self {
+            Self::None => v.into_iter().for_each(|v| Self::None.apply_chunk(scale, v)),
+            Self::Reinhard => v
+                .into_iter()
+                .for_each(|v| Self::Reinhard.apply_chunk(scale, v)),
+            Self::Aces => v.into_iter().for_each(|v| Self::Aces.apply_chunk(scale, v)),
         }
     }
 }

@@ -24,13 +24,11 @@ pub(super) fn opaque(c: [u8; 3]) -> PremultipliedColorU8 {
 #[inline(always)]
 pub(super) fn encode_chunk(
     d: &Display,
-    mut lin: [&mut [f32; CHUNK]; 3],
+    lin: [&mut [f32; CHUNK]; 3],
     px: &mut [PremultipliedColorU8],
 ) {
-    for l in &mut lin {
-        d.tonemap.apply_chunk(d.scale, l);
-    }
     let [r, g, b] = lin;
+    d.tonemap.apply_chunks(d.scale, [&mut *r, &mut *g, &mut *b]);
     let j = [
         SrgbEncoder::buckets(r),
         SrgbEncoder::buckets(g),
