@@ -75,14 +75,15 @@ impl<'a> VertexEmit<'a> {
     fn look_up(&mut self, tri: u32) {
         if self.last != Some(tri) {
             self.last = Some(tri);
-            self.corners = self
+            let c = self
                 .tris
                 .get(tri as usize)
-                .and_then(|t| corners(self.radiance, t))
-                .map(|[a, b, c]| [*a, *b, *c]);
-            let c = self.corners.unwrap_or([[0.0; 3]; 3]);
-            let s = |v: [f32; 3]| [f32x4::splat(v[0]), f32x4::splat(v[1]), f32x4::splat(v[2])];
-            self.lanes = [s(c[0]), s(c[1]), s(c[2])];
+                .and_then(|t| corners(self.radiance, t));
+            self.corners = c.map(|[a, b, c]| [*a, *b, *c]);
+            // Splatted from the mesh's values (a read back of `corners`, just stored piecewise,
+            // would stall on store forwarding).
+            let s = |v: &[f32; 3]| [f32x4::splat(v[0]), f32x4::splat(v[1]), f32x4::splat(v[2])];
+            self.lanes = c.map_or([[f32x4::ZERO; 3]; 3], |[a, b, c]| [s(a), s(b), s(c)]);
         }
     }
 }
