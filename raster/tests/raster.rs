@@ -187,6 +187,101 @@ impl Rng {
     }
 }
 
+/// Largest difference allowed between a fragment's interpolated barycentric and the exact
+/// screen-space one at its pixel centre, for unit `w` (no perspective): each screen weight is
+/// the row's first covered pixel's, converted once (`≤ 3·2⁻²⁴` of a value in `[0, 1]`), plus
+/// the pixel's distance times the `f32` step (`≤ 4·2⁻²⁴` of a product in `[−1, 1]`) and a
+/// rounded sum, so about `1.2e-6` for weight 2 (`1 − w0 − w1`), and the normalisation by the
+/// weights' sum (within a few ulps of 1) as much again: `4e-6` leaves a margin.
+const SCREEN_WEIGHT_TOL: f64 = 4e-6;
+
+#[test]
+fn barycentrics_match_the_exact_weights_on_wide_and_thin_triangles() {
+    // Vertices on the 1/256-pixel grid of a power-of-two viewport, so clip space and the
+    // fixed-point snap are exact and the exact weights are rationals of those integers.
+    let (w, h) = (1024u32, 512u32);
+    let vp = Viewport::new(w, h).unwrap();
+    let mut rng = Rng(0x5ca1e);
+    let mut tris = Vec::new();
+    for case in 0..48 {
+        let grid = |v: f64| (v * 256.0).round() / 256.0;
+        let mut p = |span: f64| {
+            let r = rng.next();
+            let x = grid((r % 1_000_000) as f64 / 1_000_000.0 * span);
+            let y = grid(((r >> 20) % 1_000_000) as f64 / 1_000_000.0 * f64::from(h - 2));
+            (x + 1.0, y + 1.0)
+        };
+        // Wide ones across most of the width, small ones, and slivers of a few rows.
+        let span = [1000.0, 60.0, 1000.0][case % 3];
+        let (a, b) = (p(span), p(span));
+        let c = if case % 3 == 2 {
+            (grid((a.0 + b.0) / 2.0 + 0.3), grid((a.1 + b.1) / 2.0 + 1.7))
+        } else {
+            p(span)
+        };
+        tris.push([a, b, c]);
+    }
+    let pos: Vec<[f32; 4]> = tris
+        .iter()
+        .flatten()
+        .map(|&(x, y)| px_to_clip(x, y, w, h))
+        .collect();
+    let attrs: Vec<f32> = (0..pos.len())
+        .flat_map(|i| (0..3).map(move |k| f32::from(u8::from(i % 3 == k))))
+        .collect();
+    let idx: Vec<[u32; 3]> = (0..tris.len() as u32)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let (mut worst, mut checked) = (0.0f64, 0usize);
+    for (t, tri) in idx.iter().enumerate() {
+        let mesh = ClipMesh {
+            positions: &pos,
+            attributes: &attrs,
+            attributes_per_vertex: 3,
+            triangles: std::slice::from_ref(tri),
+        };
+        // The exact weights at a pixel centre, from the vertices in 1/256 pixels.
+        let v = tris[t].map(|(x, y)| ((x * 256.0) as i128, (y * 256.0) as i128));
+        let edge = |a: (i128, i128), b: (i128, i128), p: (i128, i128)| {
+            (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0)
+        };
+        let area = edge(v[0], v[1], v[2]);
+        let options = RasterOptions {
+            cull: Cull::None,
+            depth_test: false,
+            ..RasterOptions::default()
+        };
+        draw(
+            vp,
+            &mesh,
+            &options,
+            None,
+            &mut |x: u32, y: u32, _z: f32, a: &[f32]| {
+                let p = (i128::from(x) * 256 + 128, i128::from(y) * 256 + 128);
+                let exact = [
+                    edge(v[1], v[2], p) as f64 / area as f64,
+                    edge(v[2], v[0], p) as f64 / area as f64,
+                    edge(v[0], v[1], p) as f64 / area as f64,
+                ];
+                for k in 0..3 {
+                    let d = (f64::from(a[k]) - exact[k]).abs();
+                    worst = worst.max(d);
+                    assert!(
+                        d <= SCREEN_WEIGHT_TOL,
+                        "triangle {t} pixel ({x},{y}) weight {k}: {} against {} (diff {d:e})",
+                        a[k],
+                        exact[k]
+                    );
+                }
+                checked += 1;
+            },
+        )
+        .unwrap();
+    }
+    assert!(checked > 200_000, "only {checked} fragments");
+    println!("max |Δ| = {worst:e} over {checked} fragments (tolerance {SCREEN_WEIGHT_TOL:e})");
+}
+
 #[test]
 fn randomized_meshes_cover_a_rectangle_exactly_once() {
     let mut rng = Rng(7);
