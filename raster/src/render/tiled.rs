@@ -4,8 +4,9 @@
 //! colour background (the common relight frame) a tile binned few triangles for its size
 //! (at most one per [`FORWARD_MIN_PIXELS`] samples) holds shaded samples instead: each
 //! fragment's radiance is interpolated as it is drawn, four pixels at a time in SIMD lanes
-//! ([`VertexEmit`]), into red, green and blue planes, and the resolve only picks plane or
-//! background, tone maps and encodes. Tiles of many small triangles keep the visibility
+//! ([`VertexEmit`]), into red, green and blue planes, and the resolve only tone maps and
+//! encodes them (in place where 16 pixels in a row are all covered, taking the background
+//! where not). Tiles of many small triangles keep the visibility
 //! buffer (spans of a pixel or two fill few lanes, and overdrawn fragments would be shaded
 //! for nothing).
 //!
