@@ -712,7 +712,7 @@ pub(crate) fn row_quads(
     let (e0r, e1r) = (f32x4::splat(s.e[0]), f32x4::splat(s.e[1]));
     let (st0, st1) = (f32x4::splat(k.step[0]), f32x4::splat(k.step[1]));
     // Each lane's pixel, counted from the row's first (`px − first`, exact in `f32`: the
-    // viewport is far narrower than 2²⁴), and the end of the span.
+    // guard band keeps screen positions within `2¹⁹` pixels), and the end of the span.
     let n0 = (s.lo - s.first) as f32;
     // (A splat plus constant lanes: a vector built from four scalars went through memory.)
     let mut at = f32x4::splat(n0) + f32x4::from([0.0, 1.0, 2.0, 3.0]);
