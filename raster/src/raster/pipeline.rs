@@ -444,7 +444,7 @@ impl Pipe<'_> {
         // the same whatever the band or tile. Narrow triangles find it by testing the few
         // pixels of their bounding box (the same exact integer test); wide ones solve it with
         // three divisions.
-        let (ucol0, ucol1) = centre_cols([v0.x, v1.x, v2.x]);
+        let (ucol0, ucol1) = centre_range([v0.x, v1.x, v2.x]);
         let narrow = ucol1 - ucol0 < NARROW_PIXELS;
         let stride = band.stride;
         let bx0 = band.x0 as usize;
@@ -751,15 +751,17 @@ pub(crate) fn row_quads(
     cover.min(n)
 }
 
-/// `(col0, col1)`: the columns whose pixel centres (`p·SUB + SUB/2`) lie between the least
-/// and the greatest of the fixed-point `xs`, with no clipping (empty when `col0 > col1`).
+/// `(first, last)`: the pixels whose centres (`p·SUB + SUB/2`) lie between the least and the
+/// greatest of the fixed-point coordinates `v` (of one axis), with no clipping (empty when
+/// `first > last`).
 #[inline(always)]
-fn centre_cols(xs: [i64; 3]) -> (i64, i64) {
-    let minx = xs[0].min(xs[1]).min(xs[2]);
-    let maxx = xs[0].max(xs[1]).max(xs[2]);
+fn centre_range(v: [i64; 3]) -> (i64, i64) {
+    let lo = v[0].min(v[1]).min(v[2]);
+    let hi = v[0].max(v[1]).max(v[2]);
     let half = SUB / 2;
+    // SUB is a power of two: floor division is an arithmetic shift (and ceil its mirror).
     let b = super::SUBPIXEL_BITS;
-    (-((half - minx) >> b), (maxx - half) >> b)
+    (-((half - lo) >> b), (hi - half) >> b)
 }
 
 /// `(row0, row1, col0, col1)`: the pixels of `sc` whose centre (`p·SUB + SUB/2`) lies in the
@@ -767,20 +769,13 @@ fn centre_cols(xs: [i64; 3]) -> (i64, i64) {
 /// `col0 > col1`).
 #[inline(always)]
 fn centre_box(sc: Rect, xs: [i64; 3], ys: [i64; 3]) -> (i64, i64, i64, i64) {
-    let minx = xs[0].min(xs[1]).min(xs[2]);
-    let maxx = xs[0].max(xs[1]).max(xs[2]);
-    let miny = ys[0].min(ys[1]).min(ys[2]);
-    let maxy = ys[0].max(ys[1]).max(ys[2]);
-    let half = SUB / 2;
-    // SUB is a power of two: floor division is an arithmetic shift.
-    let b = super::SUBPIXEL_BITS;
-    let floor = |a: i64| a >> b;
-    let ceil = |a: i64| -((-a) >> b);
+    let (row0, row1) = centre_range(ys);
+    let (col0, col1) = centre_range(xs);
     (
-        ceil(miny - half).max(i64::from(sc.y0)),
-        floor(maxy - half).min(i64::from(sc.y1) - 1),
-        ceil(minx - half).max(i64::from(sc.x0)),
-        floor(maxx - half).min(i64::from(sc.x1) - 1),
+        row0.max(i64::from(sc.y0)),
+        row1.min(i64::from(sc.y1) - 1),
+        col0.max(i64::from(sc.x0)),
+        col1.min(i64::from(sc.x1) - 1),
     )
 }
 

@@ -137,7 +137,7 @@ impl SrgbEncoder {
     /// (`x·4096` is exact, a power of two, and in `[0, 4096]`: truncation is the floor), four
     /// lanes at a time.
     #[inline(always)]
-    pub(crate) fn buckets(v: &[f32; CHUNK]) -> [i32; CHUNK] {
+    fn buckets(v: &[f32; CHUNK]) -> [i32; CHUNK] {
         let mut j = [0i32; CHUNK];
         for (j, x) in j.chunks_exact_mut(4).zip(v.chunks_exact(4)) {
             let x: [f32; 4] = x.try_into().unwrap_or([0.0; 4]);
@@ -148,7 +148,7 @@ impl SrgbEncoder {
     }
 
     /// The opaque pixels of the first `out.len()` (at most [`CHUNK`]) values of three
-    /// channels, given their buckets ([`SrgbEncoder::buckets`]): per value
+    /// channels: per value
     /// [`SrgbEncoder::encode`] without its range checks, for values already in `[0, 1]` and
     /// not `−0` (a tone map's output) — the same codes there (`0` at `0`, whose bucket's
     /// guess is 0 and the first threshold positive; `255` at `1`, whose guess is 255 and the
@@ -163,9 +163,9 @@ impl SrgbEncoder {
     pub(crate) fn pixels(
         &self,
         [r, g, b]: [&[f32; CHUNK]; 3],
-        [jr, jg, jb]: [&[i32; CHUNK]; 3],
         out: &mut [tiny_skia::PremultipliedColorU8],
     ) {
+        let (jr, jg, jb) = (Self::buckets(r), Self::buckets(g), Self::buckets(b));
         let next: &[u64; 2 * BUCKETS] = &self.next;
         let code = |x: f32, j: i32| {
             ((next[j as usize & (2 * BUCKETS - 1)] + u64::from(x.to_bits())) >> 32) as u32
@@ -270,9 +270,7 @@ impl ToneMap {
             }
         }
     }
-}
 
-impl ToneMap {
     /// [`ToneMap::apply_chunk`] of three chunks (a pixel chunk's channels): one call, one
     /// choice of curve.
     #[inline(never)]
@@ -383,8 +381,7 @@ mod tests {
                     let mut px = [tiny_skia::PremultipliedColorU8::TRANSPARENT; CHUNK];
                     // Each channel coded in a different lane of the pixels.
                     let (t1, t2) = (rotate(&t, 5), rotate(&t, 11));
-                    let j = [&t, &t1, &t2].map(SrgbEncoder::buckets);
-                    enc.pixels([&t, &t1, &t2], [&j[0], &j[1], &j[2]], &mut px);
+                    enc.pixels([&t, &t1, &t2], &mut px);
                     for (i, p) in px.iter().enumerate() {
                         let code = |t: &[f32; CHUNK], k: usize| enc.encode(t[(i + k) % CHUNK]);
                         assert_eq!(

@@ -517,8 +517,8 @@ impl Renderer {
     /// background without rasterization; with per-vertex shading at one sample per pixel over
     /// a colour background, tiles of few triangles for their size interpolate the radiance as
     /// the fragments are drawn, four pixels at a time in SIMD lanes). The whole
-    /// [`Renderer::visibility`] buffer is not
-    /// drawn (it keeps what the last [`Renderer::rasterize`] drew). Afterwards
+    /// [`Renderer::visibility`] buffer is not drawn (it keeps what the last
+    /// [`Renderer::rasterize`] drew). Afterwards
     /// [`Renderer::relight`] + [`Renderer::resolve`] re-resolve the binned tiles under a new
     /// light, and [`Renderer::resolve_linear`] draws the whole buffer it needs itself.
     ///

@@ -1,7 +1,7 @@
 //! The resolve: shade each covered sample, average a pixel's samples in linear light, tone
 //! map and encode; backgrounds.
 
-use super::output::{CHUNK, Display, SrgbEncoder};
+use super::output::{CHUNK, Display};
 use super::shade::{self, Shader};
 use super::{Background, Frame, RenderOptions};
 use crate::Vec3;
@@ -29,13 +29,47 @@ pub(super) fn encode_chunk(
 ) {
     let [r, g, b] = lin;
     d.tonemap.apply_chunks(d.scale, [&mut *r, &mut *g, &mut *b]);
-    let j = [
-        SrgbEncoder::buckets(r),
-        SrgbEncoder::buckets(g),
-        SrgbEncoder::buckets(b),
-    ];
-    let [jr, jg, jb] = &j;
-    d.srgb.pixels([r, g, b], [jr, jg, jb], px);
+    d.srgb.pixels([r, g, b], px);
+}
+
+/// Which of a chunk's samples are covered (depth below 1), four lanes at a time.
+#[inline(always)]
+fn coverage(d: &[f32; CHUNK]) -> [f32x4; CHUNK / 4] {
+    core::array::from_fn(|q| {
+        let l = d
+            .get(4 * q..4 * q + 4)
+            .and_then(|l| <[f32; 4]>::try_from(l).ok())
+            .unwrap_or([1.0; 4]);
+        f32x4::from(l).cmp_lt(f32x4::ONE)
+    })
+}
+
+impl Frame {
+    /// The pixels `px` of a chunk of shaded planes where only the samples of `cov` are
+    /// covered: the background pixel where none is, else each plane or the background colour
+    /// `bg` by the mask, tone mapped and encoded.
+    #[inline(always)]
+    fn mixed_chunk(
+        &self,
+        bg: [f32; 3],
+        cov: &[f32x4; CHUNK / 4],
+        planes: [&[f32; CHUNK]; 3],
+        px: &mut [PremultipliedColorU8],
+    ) {
+        if !cov.iter().fold(cov[0], |a, &c| a | c).any() {
+            return px.fill(self.bg_pixel);
+        }
+        let mut lin = [[0.0f32; CHUNK]; 3];
+        for ((l, p), bg) in lin.iter_mut().zip(planes).zip(bg) {
+            let bg = f32x4::splat(bg);
+            for ((l, p), c) in l.chunks_exact_mut(4).zip(p.chunks_exact(4)).zip(cov) {
+                let v = f32x4::from(<[f32; 4]>::try_from(p).unwrap_or([0.0; 4]));
+                l.copy_from_slice(&c.blend(v, bg).to_array());
+            }
+        }
+        let [r, g, b] = &mut lin;
+        encode_chunk(&self.display, [r, g, b], px);
+    }
 }
 
 /// The background pixel (colour) and per-row gradient pixels.
@@ -421,55 +455,26 @@ impl Resolve<'_> {
                 <&mut [f32; CHUNK]>::try_from(&mut *g),
                 <&mut [f32; CHUNK]>::try_from(&mut *b),
             ) {
-                // Which samples are covered, four lanes at a time.
-                let cov: [f32x4; CHUNK / 4] = core::array::from_fn(|q| {
-                    let l = <[f32; 4]>::try_from(&d[4 * q..4 * q + 4]).unwrap_or([1.0; 4]);
-                    f32x4::from(l).cmp_lt(f32x4::ONE)
-                });
-                let (all, any) = cov
-                    .iter()
-                    .fold((cov[0], cov[0]), |(a, o), &c| (a & c, o | c));
-                if all.all() {
+                let cov = coverage(d);
+                if cov.iter().fold(cov[0], |a, &c| a & c).all() {
                     // Every sample covered (the common case inside a mesh): in place.
                     return encode_chunk(&f.display, [r, g, b], px);
                 }
-                if !any.any() {
-                    return px.fill(f.bg_pixel);
-                }
-                // Plane or background by the coverage mask.
-                let bgv = [
-                    f32x4::splat(bg[0]),
-                    f32x4::splat(bg[1]),
-                    f32x4::splat(bg[2]),
-                ];
-                let mut lin = [[0.0f32; CHUNK]; 3];
-                for ((l, p), bgv) in lin.iter_mut().zip([&*r, &*g, &*b]).zip(bgv) {
-                    for ((l, p), c) in l.chunks_exact_mut(4).zip(p.chunks_exact(4)).zip(cov) {
-                        let v = f32x4::from(<[f32; 4]>::try_from(p).unwrap_or([0.0; 4]));
-                        l.copy_from_slice(&c.blend(v, bgv).to_array());
-                    }
-                }
-                let [r, g, b] = &mut lin;
-                return encode_chunk(&f.display, [r, g, b], px);
+                return f.mixed_chunk(bg, &cov, [r, g, b], px);
             }
-            // A short chunk, one by one.
-            let mut lin = [[bg[0]; CHUNK], [bg[1]; CHUNK], [bg[2]; CHUNK]];
-            let mut any = false;
-            for (i, &dv) in d.iter().enumerate().take(CHUNK) {
-                if dv < 1.0 {
-                    for (l, p) in lin.iter_mut().zip([&*r, &*g, &*b]) {
-                        if let (Some(l), Some(&p)) = (l.get_mut(i), p.get(i)) {
-                            *l = p;
-                        }
-                    }
-                    any = true;
+            // A short chunk: padded with uncovered samples.
+            let mut dp = [1.0f32; CHUNK];
+            let mut pp = [[0.0f32; CHUNK]; 3];
+            for (o, &i) in dp.iter_mut().zip(d) {
+                *o = i;
+            }
+            for (o, p) in pp.iter_mut().zip([&*r, &*g, &*b]) {
+                for (o, &i) in o.iter_mut().zip(p) {
+                    *o = i;
                 }
             }
-            if !any {
-                return px.fill(f.bg_pixel);
-            }
-            let [r, g, b] = &mut lin;
-            encode_chunk(&f.display, [r, g, b], px);
+            let [r, g, b] = &pp;
+            f.mixed_chunk(bg, &coverage(&dp), [r, g, b], px);
         });
     }
 

@@ -6,9 +6,8 @@
 //! fragment's radiance is interpolated as it is drawn, four pixels at a time in SIMD lanes
 //! ([`VertexEmit`]), into red, green and blue planes, and the resolve only tone maps and
 //! encodes them (in place where 16 pixels in a row are all covered, taking the background
-//! where not). Tiles of many small triangles keep the visibility
-//! buffer (spans of a pixel or two fill few lanes, and overdrawn fragments would be shaded
-//! for nothing).
+//! where not). Tiles of many small triangles keep the visibility buffer (spans of a pixel or
+//! two fill few lanes, and overdrawn fragments would be shaded for nothing).
 //!
 //! Same pixels as the separate phases, bit for bit: a sample's coverage, depth and
 //! barycentrics depend only on the triangle and the sample (never on the rectangle drawn or
