@@ -13,6 +13,9 @@
 //!   absent) use the exact unshadowed (DU) transfer, built from the normals without tracing:
 //!   a cached transfer costs the relight the same for DU and DS (one 16-term dot product per
 //!   vertex and channel).
+//!   Where the CPU has AVX2, `shlight_dispatch` runs the tile kernels' AVX2 copies; the
+//!   single-threaded cases are measured again as `…_t1_baseline` with the baseline (SSE2)
+//!   copies (the same pixels).
 //!
 //! ```sh
 //! SHLIGHT_DATA_DIR=/path/to/shared/data \
@@ -184,6 +187,14 @@ fn frame(c: &mut Criterion) {
             g.bench_function(format!("{id}_1080p_t{threads}"), |b| {
                 b.iter(|| r.render(black_box(&scene)).map(|p| p.width()).ok())
             });
+            if threads == 1 && shlight_dispatch::avx2_available() {
+                // The same frame with the kernels' baseline (SSE2) copies, side by side.
+                shlight_dispatch::force_baseline(true);
+                g.bench_function(format!("{id}_1080p_t1_baseline"), |b| {
+                    b.iter(|| r.render(black_box(&scene)).map(|p| p.width()).ok())
+                });
+                shlight_dispatch::force_baseline(false);
+            }
         }
     }
     g.finish();

@@ -382,7 +382,25 @@ impl Pipe<'_> {
 
     /// The scanline loop of [`Pipe::raster`] for a kept triangle of signed `area` whose
     /// pixel-centre box in the band, `(row0, row1, col0, col1)`, is not empty.
+    #[inline]
     fn scan<E: Emit + ?Sized>(
+        &self,
+        t: &Tri<'_>,
+        area: i64,
+        bx: (i64, i64, i64, i64),
+        id: u32,
+        band: &mut Band<'_>,
+        emit: &mut E,
+    ) {
+        shlight_dispatch::run(
+            #[inline(always)]
+            || self.scan_body(t, area, bx, id, band, emit),
+        );
+    }
+
+    /// [`Pipe::scan`]'s body, compiled once per [`shlight_dispatch`] path.
+    #[inline(always)]
+    fn scan_body<E: Emit + ?Sized>(
         &self,
         t: &Tri<'_>,
         area: i64,
@@ -718,12 +736,13 @@ pub(crate) fn row_quads(
     let mut at = f32x4::splat(n0) + f32x4::from([0.0, 1.0, 2.0, 3.0]);
     let end = f32x4::splat((s.hi + 1 - s.first) as f32);
     let four = f32x4::splat(QUAD as f32);
+    let two = f32x4::splat(2.0);
     for (q, d) in d.chunks_exact_mut(QUAD).enumerate() {
         let Ok(d) = <&mut [f32; QUAD]>::try_from(d) else {
             continue;
         };
-        // Lanes inside the span.
-        let valid = at.cmp_lt(end);
+        // Lanes past the span's end.
+        let beyond = at.cmp_ge(end);
         let e0 = e0r + at * st0;
         let e1 = e1r + at * st1;
         at += four;
@@ -731,10 +750,15 @@ pub(crate) fn row_quads(
         // Plain `maxps`/`minps`: the depth is never NaN inside the span (finite vertices,
         // non-zero area), so their NaN rules do not matter.
         let zf = (e0 * z0 + e1 * z1 + e2 * z2).fast_max(zero).fast_min(one);
+        // 2 past the span's end, beyond every depth: no test passes there and the minimum
+        // below keeps the stored depth (no NaN, whose `min` rules differ between targets).
+        let zf = zf.fast_max(beyond & two);
         let old = f32x4::from(*d);
-        // The scalar test: a fragment passes unless `zf >= depth`.
-        let pass = valid & !zf.cmp_ge(old);
-        *d = pass.blend(zf, old).into();
+        // The scalar test: a fragment passes unless `zf >= depth` (neither is ever NaN); the
+        // stored depth is then `min(zf, depth)`, the same value either way on ties (both
+        // `+0` or more: `zf` was clamped by `maxps` with `+0`, which gives `+0` for `−0`).
+        let pass = zf.cmp_lt(old);
+        *d = zf.fast_min(old).into();
         if pass.none() {
             continue;
         }

@@ -157,8 +157,9 @@ impl SrgbEncoder {
     /// packed as `g·2³² + (2³² − bits(th))`, so that adding a value's bits carries exactly
     /// when `x ≥ th`; each pixel (`r | g << 8 | b << 16 | 255 << 24`, the bytes of a
     /// [`PremultipliedColorU8`](tiny_skia::PremultipliedColorU8) as a little-endian `u32`)
-    /// is put together in registers and stored once (codes stored byte by byte and read back
-    /// as a vector stall on store forwarding).
+    /// is put together in registers (codes stored byte by byte and read back as a vector
+    /// stall on store forwarding), into a local array that the loop fills in SIMD lanes where
+    /// the target has the integer vector instructions for it (AVX2), then copied out.
     #[inline(always)]
     pub(crate) fn pixels(
         &self,
@@ -170,10 +171,20 @@ impl SrgbEncoder {
         let code = |x: f32, j: i32| {
             ((next[j as usize & (2 * BUCKETS - 1)] + u64::from(x.to_bits())) >> 32) as u32
         };
-        for (i, p) in out.iter_mut().enumerate().take(CHUNK) {
-            let i = i % CHUNK;
+        // Into a local array first: it aliases nothing, so the loop vectorises without
+        // run-time overlap checks (which the table's indirect loads defeat when `out` comes
+        // through a `shlight_dispatch` closure's captures, not as a `&mut` parameter).
+        let mut px = [0u32; CHUNK];
+        for (i, p) in px.iter_mut().enumerate() {
             let c = code(r[i], jr[i]) | code(g[i], jg[i]) << 8 | code(b[i], jb[i]) << 16;
-            *p = bytemuck::cast((c | 0xFF00_0000).to_le_bytes());
+            *p = c | 0xFF00_0000;
+        }
+        let px: [tiny_skia::PremultipliedColorU8; CHUNK] = bytemuck::cast(px);
+        if let Some(out) = out.get_mut(..CHUNK) {
+            out.copy_from_slice(&px);
+        } else {
+            let n = out.len();
+            out.copy_from_slice(px.get(..n).unwrap_or(&[]));
         }
     }
 
@@ -273,14 +284,27 @@ impl ToneMap {
 
     /// [`ToneMap::apply_chunk`] of three chunks (a pixel chunk's channels): one call, one
     /// choice of curve.
-    #[inline(never)]
+    #[inline(always)]
     pub(crate) fn apply_chunks(self, scale: f32, v: [&mut [f32; CHUNK]; 3]) {
+        let [r, g, b] = v;
+        // One arm per curve, so that each inlined `apply_chunk` is that curve's loop alone.
+        // (Plain calls: array `map`s and iterators over arrays are not always inlined.)
         match self {
-            Self::None => v.into_iter().for_each(|v| Self::None.apply_chunk(scale, v)),
-            Self::Reinhard => v
-                .into_iter()
-                .for_each(|v| Self::Reinhard.apply_chunk(scale, v)),
-            Self::Aces => v.into_iter().for_each(|v| Self::Aces.apply_chunk(scale, v)),
+            Self::None => {
+                Self::None.apply_chunk(scale, r);
+                Self::None.apply_chunk(scale, g);
+                Self::None.apply_chunk(scale, b);
+            }
+            Self::Reinhard => {
+                Self::Reinhard.apply_chunk(scale, r);
+                Self::Reinhard.apply_chunk(scale, g);
+                Self::Reinhard.apply_chunk(scale, b);
+            }
+            Self::Aces => {
+                Self::Aces.apply_chunk(scale, r);
+                Self::Aces.apply_chunk(scale, g);
+                Self::Aces.apply_chunk(scale, b);
+            }
         }
     }
 }

@@ -27,21 +27,25 @@ pub(super) fn encode_chunk(
     lin: [&mut [f32; CHUNK]; 3],
     px: &mut [PremultipliedColorU8],
 ) {
-    let [r, g, b] = lin;
-    d.tonemap.apply_chunks(d.scale, [&mut *r, &mut *g, &mut *b]);
-    d.srgb.pixels([r, g, b], px);
+    shlight_dispatch::run(
+        #[inline(always)]
+        || {
+            let [r, g, b] = lin;
+            d.tonemap.apply_chunks(d.scale, [&mut *r, &mut *g, &mut *b]);
+            d.srgb.pixels([r, g, b], px);
+        },
+    );
 }
 
 /// Which of a chunk's samples are covered (depth below 1), four lanes at a time.
 #[inline(always)]
 fn coverage(d: &[f32; CHUNK]) -> [f32x4; CHUNK / 4] {
-    core::array::from_fn(|q| {
-        let l = d
-            .get(4 * q..4 * q + 4)
-            .and_then(|l| <[f32; 4]>::try_from(l).ok())
-            .unwrap_or([1.0; 4]);
-        f32x4::from(l).cmp_lt(f32x4::ONE)
-    })
+    let mut m = [f32x4::ZERO; CHUNK / 4];
+    for (m, l) in m.iter_mut().zip(d.chunks_exact(4)) {
+        let l = <[f32; 4]>::try_from(l).unwrap_or([1.0; 4]);
+        *m = f32x4::from(l).cmp_lt(f32x4::ONE);
+    }
+    m
 }
 
 impl Frame {
@@ -303,7 +307,7 @@ impl Resolve<'_> {
     /// the covered rectangle and the columns left and right of it are filled with the
     /// background pixel; inside, `chunk(start, px)` writes the pixels `px` (at most
     /// [`CHUNK`]) of the samples from index `start` of the view's buffers.
-    #[inline]
+    #[inline(always)]
     fn fast_rows<F>(&self, rect: Rect, out: &mut Target<'_>, mut chunk: F)
     where
         F: FnMut(usize, &mut [PremultipliedColorU8]),
@@ -424,7 +428,23 @@ impl Resolve<'_> {
     /// the background `bg` where uncovered. [`shaded_in_raster`] says when this
     /// applies; the same pixels as [`Resolve::pixels`] of the visibility samples those planes
     /// were shaded from.
+    #[inline]
     pub(super) fn pixels_shaded(
+        &self,
+        rect: Rect,
+        out: &mut Target<'_>,
+        bg: [f32; 3],
+        planes: [&mut [f32]; 3],
+    ) {
+        shlight_dispatch::run(
+            #[inline(always)]
+            || self.pixels_shaded_body(rect, out, bg, planes),
+        );
+    }
+
+    /// [`Resolve::pixels_shaded`]'s body, compiled once per [`shlight_dispatch`] path.
+    #[inline(always)]
+    fn pixels_shaded_body(
         &self,
         rect: Rect,
         out: &mut Target<'_>,
@@ -434,48 +454,53 @@ impl Resolve<'_> {
         let f = self.f;
         let depth = self.vis.depth;
         let [pr, pg, pb] = planes;
-        self.fast_rows(rect, out, |start, px| {
-            let k = px.len();
-            let span = start..start.wrapping_add(k);
-            let Some(d) = depth.get(span.clone()) else {
-                px.fill(f.bg_pixel);
-                return;
-            };
-            let (Some(r), Some(g), Some(b)) = (
-                pr.get_mut(span.clone()),
-                pg.get_mut(span.clone()),
-                pb.get_mut(span),
-            ) else {
-                px.fill(f.bg_pixel);
-                return;
-            };
-            if let (Ok(d), Ok(r), Ok(g), Ok(b)) = (
-                <&[f32; CHUNK]>::try_from(d),
-                <&mut [f32; CHUNK]>::try_from(&mut *r),
-                <&mut [f32; CHUNK]>::try_from(&mut *g),
-                <&mut [f32; CHUNK]>::try_from(&mut *b),
-            ) {
-                let cov = coverage(d);
-                if cov.iter().fold(cov[0], |a, &c| a & c).all() {
-                    // Every sample covered (the common case inside a mesh): in place.
-                    return encode_chunk(&f.display, [r, g, b], px);
+        self.fast_rows(
+            rect,
+            out,
+            #[inline(always)]
+            |start, px| {
+                let k = px.len();
+                let span = start..start.wrapping_add(k);
+                let Some(d) = depth.get(span.clone()) else {
+                    px.fill(f.bg_pixel);
+                    return;
+                };
+                let (Some(r), Some(g), Some(b)) = (
+                    pr.get_mut(span.clone()),
+                    pg.get_mut(span.clone()),
+                    pb.get_mut(span),
+                ) else {
+                    px.fill(f.bg_pixel);
+                    return;
+                };
+                if let (Ok(d), Ok(r), Ok(g), Ok(b)) = (
+                    <&[f32; CHUNK]>::try_from(d),
+                    <&mut [f32; CHUNK]>::try_from(&mut *r),
+                    <&mut [f32; CHUNK]>::try_from(&mut *g),
+                    <&mut [f32; CHUNK]>::try_from(&mut *b),
+                ) {
+                    let cov = coverage(d);
+                    if cov.iter().fold(cov[0], |a, &c| a & c).all() {
+                        // Every sample covered (the common case inside a mesh): in place.
+                        return encode_chunk(&f.display, [r, g, b], px);
+                    }
+                    return f.mixed_chunk(bg, &cov, [r, g, b], px);
                 }
-                return f.mixed_chunk(bg, &cov, [r, g, b], px);
-            }
-            // A short chunk: padded with uncovered samples.
-            let mut dp = [1.0f32; CHUNK];
-            let mut pp = [[0.0f32; CHUNK]; 3];
-            for (o, &i) in dp.iter_mut().zip(d) {
-                *o = i;
-            }
-            for (o, p) in pp.iter_mut().zip([&*r, &*g, &*b]) {
-                for (o, &i) in o.iter_mut().zip(p) {
+                // A short chunk: padded with uncovered samples.
+                let mut dp = [1.0f32; CHUNK];
+                let mut pp = [[0.0f32; CHUNK]; 3];
+                for (o, &i) in dp.iter_mut().zip(d) {
                     *o = i;
                 }
-            }
-            let [r, g, b] = &pp;
-            f.mixed_chunk(bg, &coverage(&dp), [r, g, b], px);
-        });
+                for (o, p) in pp.iter_mut().zip([&*r, &*g, &*b]) {
+                    for (o, &i) in o.iter_mut().zip(p) {
+                        *o = i;
+                    }
+                }
+                let [r, g, b] = &pp;
+                f.mixed_chunk(bg, &coverage(&dp), [r, g, b], px);
+            },
+        );
     }
 
     /// Resolve whole output rows starting at `y0` into `out`.

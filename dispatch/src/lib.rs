@@ -1,0 +1,153 @@
+//! # shlight-dispatch
+//!
+//! One job: run a closure compiled for AVX2 when the CPU running it has AVX2, and compiled for
+//! the target's baseline otherwise — so that `unsafe`-free crates (`shlight-raster` forbids
+//! `unsafe`) get VEX-encoded code on the machines that have it and still run everywhere.
+//!
+//! ```
+//! let xs = [1.0f32, 2.0, 3.0, 4.0];
+//! // Compiled twice: for the baseline and with `avx,avx2` enabled; one of them runs.
+//! let sum = shlight_dispatch::run(#[inline(always)] || xs.iter().sum::<f32>());
+//! assert_eq!(sum, 10.0);
+//! ```
+//!
+//! ## What it changes, and what it does not
+//! Only instruction selection: the AVX2 copy may use VEX encodings, 256-bit registers and the
+//! AVX2 integer instructions. It enables neither FMA (Rust never contracts `a * b + c` into a
+//! fused multiply-add by itself, and with the `fma` feature off, [`f32::mul_add`] is the same
+//! correctly rounded call on both paths) nor anything else that rounds differently, so both
+//! copies compute **the same bits** — `shlight-raster` tests its frames bit for bit on both.
+//!
+//! ## What gets the AVX2 code
+//! Target features reach code only by inlining: the closure's body and whatever it inlines.
+//! A function the body calls without inlining runs its one (baseline) copy. Mark the closure
+//! `#[inline(always)]` (it is called from both copies, so the compiler would otherwise keep it
+//! out of line) and the hot functions under it `#[inline(always)]` too: inside the AVX2 copy
+//! the compiler no longer inlines plain `#[inline]` functions (or array iterators' `fold`,
+//! `array::map`, `array::from_fn`) as readily as in the baseline build, and each one it keeps
+//! out of line is baseline code. Also, what the closure captures are references behind the
+//! closure's own pointer, which carry no "does not alias" information: a loop writing
+//! through a captured slice while reading others may not vectorise (its overlap checks can
+//! fail to form) where the same loop behind a function's `&mut` parameter did — write into a
+//! local array and copy it out.
+//!
+//! ## When the AVX2 path is taken
+//! On `x86_64` with the `std` feature (default) when `std::is_x86_feature_detected!` reports
+//! `avx` and `avx2` (which includes the operating system saving the `ymm` registers), unless
+//! [`force_baseline`] turned it off. Everywhere else — other architectures, `no_std` builds —
+//! [`run`] just calls the closure.
+//!
+//! ## Safety
+//! The crate's single `unsafe` block calls the `#[target_feature(enable = "avx,avx2")]`
+//! trampoline, which is sound exactly when the CPU has those features — checked right before
+//! the call, every call. Everything else is safe code.
+#![no_std]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+use core::sync::atomic::{AtomicBool, Ordering};
+
+/// Which copy of the code [`run`] executes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Path {
+    /// Compiled for the target's baseline (SSE2 on `x86_64`).
+    Baseline,
+    /// Compiled with `avx` and `avx2` enabled.
+    Avx2,
+}
+
+static BASELINE_FORCED: AtomicBool = AtomicBool::new(false);
+
+/// Makes [`run`] take the baseline path from now on (`true`), or the best the CPU has again
+/// (`false`, the default), process-wide. Both paths compute the same bits; this is for
+/// measuring one against the other and for testing that they agree.
+pub fn force_baseline(on: bool) {
+    BASELINE_FORCED.store(on, Ordering::Relaxed);
+}
+
+/// The path [`run`] takes now: [`Path::Avx2`] when the CPU has AVX2, the `std` feature is on
+/// and [`force_baseline`] is off; [`Path::Baseline`] otherwise.
+#[inline]
+pub fn path() -> Path {
+    if avx2_available() && !BASELINE_FORCED.load(Ordering::Relaxed) {
+        Path::Avx2
+    } else {
+        Path::Baseline
+    }
+}
+
+/// Whether the CPU (and operating system) support the AVX2 path, whatever [`force_baseline`]
+/// says. Always `false` without the `std` feature and off `x86_64`.
+#[inline]
+pub fn avx2_available() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        std::is_x86_feature_detected!("avx") && std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    {
+        false
+    }
+}
+
+/// Runs `f` through the copy compiled for [`path`]: the same result on either path (see the
+/// crate docs for why, and for what gets compiled twice). Each path's copy is one function of
+/// its own, never inlined into the caller (so that what was one out-of-line function before
+/// stays one, whichever path runs). Costs two relaxed atomic loads, a branch and a call.
+#[inline(always)]
+pub fn run<R, F: FnOnce() -> R>(f: F) -> R {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if path() == Path::Avx2 {
+        // SAFETY: `path()` returned `Avx2` only because `is_x86_feature_detected!` found
+        // `avx` and `avx2` on this CPU, the features the trampoline is compiled with.
+        #[allow(unsafe_code)]
+        return unsafe { avx2(f) };
+    }
+    baseline(f)
+}
+
+#[inline(never)]
+fn baseline<R, F: FnOnce() -> R>(f: F) -> R {
+    f()
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx,avx2")]
+#[inline(never)]
+fn avx2<R, F: FnOnce() -> R>(f: F) -> R {
+    f()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[inline(always)]
+    fn work(xs: &[f32]) -> [u32; 8] {
+        let mut acc = [0.0f32; 8];
+        for (k, &x) in xs.iter().enumerate() {
+            let a = &mut acc[k % 8];
+            *a = *a * 0.999 + x / (x + 1.5);
+        }
+        acc.map(f32::to_bits)
+    }
+
+    #[test]
+    fn both_paths_give_the_same_bits() {
+        let xs: [f32; 37] = core::array::from_fn(|i| 1.0 / (i as f32 + 0.37));
+        let fast = run(
+            #[inline(always)]
+            || work(&xs),
+        );
+        force_baseline(true);
+        assert_eq!(path(), Path::Baseline);
+        let slow = run(
+            #[inline(always)]
+            || work(&xs),
+        );
+        force_baseline(false);
+        assert_eq!(fast, slow);
+        assert_eq!(path() == Path::Avx2, avx2_available());
+    }
+}

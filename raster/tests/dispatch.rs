@@ -1,0 +1,97 @@
+//! The two compiled copies of the tile kernels (`shlight_dispatch`: baseline and AVX2) give
+//! the same frames bit for bit, for every shading mode, tone map, supersampling factor and
+//! thread count, through `render` (fused tiles) and through the phases. Its own test binary:
+//! it switches the process-wide path.
+
+#[path = "common/scenes.rs"]
+mod scenes;
+
+use scenes::du_transfer;
+use shlight_core::light::{GRACE_CATHEDRAL, Light};
+use shlight_core::{ShRgb, Vec3};
+use shlight_dispatch::{Path, force_baseline, path};
+use shlight_raster::Mesh;
+use shlight_raster::raster::Cull;
+use shlight_raster::render::{
+    Background, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
+};
+use shlight_raster::transfer::Transfer;
+
+fn light() -> ShRgb<16> {
+    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
+    let mut l: ShRgb<16> = sun.sh();
+    l += GRACE_CATHEDRAL.pad();
+    l
+}
+
+/// The fused frame, and the phased one, with the linear image of each.
+fn frames(scene: &Scene<'_>, o: RenderOptions) -> (Vec<u8>, Vec<u8>, Vec<[u32; 3]>) {
+    let mut r = Renderer::new(o).unwrap();
+    let fused = r.render(scene).unwrap().data().to_vec();
+    let mut lin = Vec::new();
+    r.resolve_linear(scene, &mut lin).unwrap();
+    let mut p = Renderer::new(o).unwrap();
+    p.relight(scene).unwrap();
+    p.rasterize(scene).unwrap();
+    let phased = p.resolve(scene).unwrap().data().to_vec();
+    let bits = lin.iter().map(|c| c.map(f32::to_bits)).collect();
+    (fused, phased, bits)
+}
+
+#[test]
+fn baseline_and_avx2_paths_render_the_same_bits() {
+    if !shlight_dispatch::avx2_available() {
+        eprintln!("this CPU has no AVX2: only the baseline path exists here, nothing to compare");
+        return;
+    }
+    let l = light();
+    let meshes = [Mesh::bunny(), scenes::uv_sphere(24, 48)];
+    let mut compared = 0usize;
+    for mesh in &meshes {
+        let t3: Transfer<16> = du_transfer(mesh);
+        let scene = Scene {
+            mesh,
+            transfer: SceneTransfer::Order3(&t3),
+            light: &l,
+            albedo: [0.8, 0.7, 0.6],
+        };
+        for shading in [
+            Shading::Vertex,
+            Shading::Pixel,
+            Shading::Irradiance,
+            Shading::Normals,
+            Shading::Depth,
+        ] {
+            for tonemap in [ToneMap::Aces, ToneMap::Reinhard, ToneMap::None] {
+                for (ssaa, (w, h)) in [(1, (1283, 723)), (2, (301, 171))] {
+                    for threads in [1, 2] {
+                        let mut o = RenderOptions::framing(mesh, w, h).unwrap();
+                        o.shading = shading;
+                        o.tonemap = tonemap;
+                        o.ssaa = ssaa;
+                        o.threads = threads;
+                        o.cull = if threads == 2 { Cull::None } else { Cull::Back };
+                        o.background = if ssaa == 1 {
+                            Background::Color([0.05, 0.1, 0.2])
+                        } else {
+                            Background::Environment
+                        };
+                        force_baseline(false);
+                        assert_eq!(path(), Path::Avx2);
+                        let fast = frames(&scene, o);
+                        force_baseline(true);
+                        assert_eq!(path(), Path::Baseline);
+                        let slow = frames(&scene, o);
+                        force_baseline(false);
+                        let what = format!("{shading:?} {tonemap:?} ssaa {ssaa} threads {threads}");
+                        assert!(fast.0 == slow.0, "fused frames differ: {what}");
+                        assert!(fast.1 == slow.1, "phased frames differ: {what}");
+                        assert!(fast.2 == slow.2, "linear images differ: {what}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 2 * 5 * 3 * 2 * 2);
+}
