@@ -7,9 +7,13 @@
 //! ```
 //! let xs = [1.0f32, 2.0, 3.0, 4.0];
 //! // Compiled twice: for the baseline and with `avx,avx2` enabled; one of them runs.
-//! let sum = shlight_dispatch::run(#[inline(always)] || xs.iter().sum::<f32>());
+//! let sum = shlight_dispatch::run(#[inline(always)] |_isa| xs.iter().sum::<f32>());
 //! assert_eq!(sum, 10.0);
 //! ```
+//!
+//! The closure gets an [`Isa`]: a token that is a constant in each copy, so that what it
+//! chooses costs nothing after inlining. It offers the few instructions the compiler does not
+//! produce by itself from `wide`-style bit operations ([`Isa::blendv`]).
 //!
 //! ## What it changes, and what it does not
 //! Only instruction selection: the AVX2 copy may use VEX encodings, 256-bit registers and the
@@ -38,9 +42,10 @@
 //! [`run`] just calls the closure.
 //!
 //! ## Safety
-//! The crate's single `unsafe` block calls the `#[target_feature(enable = "avx,avx2")]`
-//! trampoline, which is sound exactly when the CPU has those features — checked right before
-//! the call, every call. Everything else is safe code.
+//! Two `unsafe` blocks: [`run`] calls the `#[target_feature(enable = "avx,avx2")]` trampoline,
+//! which is sound exactly when the CPU has those features — checked right before the call,
+//! every call; [`Isa::blendv`] uses `blendvps` only through an [`Isa`] that says AVX2, which
+//! only that trampoline makes (its field is private). Everything else is safe code.
 #![no_std]
 
 #[cfg(feature = "std")]
@@ -91,12 +96,69 @@ pub fn avx2_available() -> bool {
     }
 }
 
-/// Runs `f` through the copy compiled for [`path`]: the same result on either path (see the
-/// crate docs for why, and for what gets compiled twice). Each path's copy is one function of
-/// its own, never inlined into the caller (so that what was one out-of-line function before
-/// stays one, whichever path runs). Costs two relaxed atomic loads, a branch and a call.
+/// Which copy of the code is running, for the closure [`run`] calls: a constant in each copy
+/// once inlined, so that choices made on it fold away. Only [`run`] makes one that says AVX2;
+/// [`Isa::BASELINE`] is always valid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Isa {
+    avx2: bool,
+}
+
+impl Isa {
+    /// The baseline copy's token (valid on every CPU).
+    pub const BASELINE: Self = Self { avx2: false };
+
+    /// The path this token stands for.
+    #[inline(always)]
+    #[must_use]
+    pub fn path(self) -> Path {
+        if self.avx2 {
+            Path::Avx2
+        } else {
+            Path::Baseline
+        }
+    }
+
+    /// Lane by lane `mask ? t : f`, by each mask lane's sign bit, as one `blendvps` — on the
+    /// AVX2 copy; `None` on the baseline one, where the caller's own bit select (`(t & m) |
+    /// (f & !m)`, e.g. `wide`'s `blend`, which is what the baseline has) is the same for the
+    /// masks comparisons give, all ones or all zeros per lane. (`wide` compiles `blend` to
+    /// `blendvps` only when the whole build enables SSE4.1.)
+    #[inline(always)]
+    #[must_use]
+    pub fn blendv(self, mask: [f32; 4], t: [f32; 4], f: [f32; 4]) -> Option<[f32; 4]> {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.avx2 {
+            // SAFETY: an `Isa` with `avx2` set is made only by `run` after
+            // `is_x86_feature_detected!` found AVX (which includes SSE4.1's `blendvps`).
+            #[allow(unsafe_code)]
+            return Some(unsafe { blendv_avx(mask, t, f) });
+        }
+        let _ = (mask, t, f);
+        None
+    }
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx")]
+#[inline]
+fn blendv_avx(mask: [f32; 4], t: [f32; 4], f: [f32; 4]) -> [f32; 4] {
+    use core::arch::x86_64::{__m128, _mm_blendv_ps};
+    // SAFETY: `[f32; 4]` and `__m128` are both 16 bytes of plain data, any bit pattern valid.
+    #[allow(unsafe_code)]
+    unsafe {
+        let v = |a: [f32; 4]| core::mem::transmute::<[f32; 4], __m128>(a);
+        core::mem::transmute::<__m128, [f32; 4]>(_mm_blendv_ps(v(f), v(t), v(mask)))
+    }
+}
+
+/// Runs `f` through the copy compiled for [`path`], handing it that copy's [`Isa`]: the same
+/// result on either path (see the crate docs for why, and for what gets compiled twice). Each
+/// path's copy is one function of its own, never inlined into the caller (so that what was
+/// one out-of-line function before stays one, whichever path runs). Costs two relaxed atomic
+/// loads, a branch and a call.
 #[inline(always)]
-pub fn run<R, F: FnOnce() -> R>(f: F) -> R {
+pub fn run<R, F: FnOnce(Isa) -> R>(f: F) -> R {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     if path() == Path::Avx2 {
         // SAFETY: `path()` returned `Avx2` only because `is_x86_feature_detected!` found
@@ -108,15 +170,15 @@ pub fn run<R, F: FnOnce() -> R>(f: F) -> R {
 }
 
 #[inline(never)]
-fn baseline<R, F: FnOnce() -> R>(f: F) -> R {
-    f()
+fn baseline<R, F: FnOnce(Isa) -> R>(f: F) -> R {
+    f(Isa::BASELINE)
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx,avx2")]
 #[inline(never)]
-fn avx2<R, F: FnOnce() -> R>(f: F) -> R {
-    f()
+fn avx2<R, F: FnOnce(Isa) -> R>(f: F) -> R {
+    f(Isa { avx2: true })
 }
 
 #[cfg(test)]
@@ -138,16 +200,34 @@ mod tests {
         let xs: [f32; 37] = core::array::from_fn(|i| 1.0 / (i as f32 + 0.37));
         let fast = run(
             #[inline(always)]
-            || work(&xs),
+            |isa| (work(&xs), isa.path()),
         );
         force_baseline(true);
         assert_eq!(path(), Path::Baseline);
         let slow = run(
             #[inline(always)]
-            || work(&xs),
+            |isa| (work(&xs), isa.path()),
         );
         force_baseline(false);
-        assert_eq!(fast, slow);
+        assert_eq!(fast.0, slow.0);
+        assert_eq!(slow.1, Path::Baseline);
+        assert_eq!(fast.1 == Path::Avx2, avx2_available());
         assert_eq!(path() == Path::Avx2, avx2_available());
+    }
+
+    #[test]
+    fn blendv_picks_by_the_sign_bit_like_a_bit_select() {
+        let m = [f32::from_bits(u32::MAX), 0.0, f32::from_bits(u32::MAX), 0.0];
+        let (t, f) = ([1.0, 2.0, 3.0, 4.0], [-1.0, -2.0, -3.0, -4.0]);
+        assert_eq!(Isa::BASELINE.blendv(m, t, f), None);
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if avx2_available() {
+            // Straight through the AVX2 trampoline (`run` may be forced to the baseline by
+            // the other test meanwhile).
+            // SAFETY: the CPU has AVX and AVX2 (checked just above).
+            #[allow(unsafe_code)]
+            let got = unsafe { avx2(|isa| isa.blendv(m, t, f)) };
+            assert_eq!(got, Some([1.0, -2.0, 3.0, -4.0]));
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 use super::{CLAMP_PIXELS, Cull, GUARD_PIXELS, RasterStats, Rect, SUB, Viewport};
 use alloc::vec::Vec;
+use shlight_dispatch::Isa;
 use wide::{CmpGe, CmpLt, f32x4};
 
 mod tiles;
@@ -394,14 +395,16 @@ impl Pipe<'_> {
     ) {
         shlight_dispatch::run(
             #[inline(always)]
-            || self.scan_body(t, area, bx, id, band, emit),
+            |isa| self.scan_body(isa, t, area, bx, id, band, emit),
         );
     }
 
     /// [`Pipe::scan`]'s body, compiled once per [`shlight_dispatch`] path.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn scan_body<E: Emit + ?Sized>(
         &self,
+        isa: Isa,
         t: &Tri<'_>,
         area: i64,
         (row0, row1, col0, col1): (i64, i64, i64, i64),
@@ -456,6 +459,7 @@ impl Pipe<'_> {
             perm,
             corners: t.corners,
             id,
+            isa,
         };
         // Each row's span is first found whole, as if nothing were clipped (`lo_u..=hi_u`),
         // then clipped to the band: its first pixel is where the row's weights start from,
@@ -577,6 +581,8 @@ pub(crate) struct TriConsts<'t> {
     corners: Option<&'t [[f64; 3]; 3]>,
     /// The input triangle.
     pub(crate) id: u32,
+    /// The compiled copy this runs in.
+    pub(crate) isa: Isa,
 }
 
 impl TriConsts<'_> {
@@ -690,6 +696,17 @@ pub(crate) struct Quad {
     pub(crate) pass: f32x4,
     pub(crate) b1: f32x4,
     pub(crate) b2: f32x4,
+}
+
+/// `mask.blend(t, f)` (lane by lane `mask ? t : f` for a comparison's mask), as one
+/// `blendvps` in the AVX2 copy ([`Isa::blendv`]) and `wide`'s bit select otherwise: the same
+/// lanes either way.
+#[inline(always)]
+pub(crate) fn blend(isa: Isa, mask: f32x4, t: f32x4, f: f32x4) -> f32x4 {
+    match isa.blendv(mask.to_array(), t.to_array(), f.to_array()) {
+        Some(v) => f32x4::from(v),
+        None => mask.blend(t, f),
+    }
 }
 
 /// The pixels of row span `s` of an unclipped triangle, [`QUAD`] at a time in SIMD lanes

@@ -171,20 +171,27 @@ impl SrgbEncoder {
         let code = |x: f32, j: i32| {
             ((next[j as usize & (2 * BUCKETS - 1)] + u64::from(x.to_bits())) >> 32) as u32
         };
-        // Into a local array first: it aliases nothing, so the loop vectorises without
-        // run-time overlap checks (which the table's indirect loads defeat when `out` comes
-        // through a `shlight_dispatch` closure's captures, not as a `&mut` parameter).
-        let mut px = [0u32; CHUNK];
-        for (i, p) in px.iter_mut().enumerate() {
-            let c = code(r[i], jr[i]) | code(g[i], jg[i]) << 8 | code(b[i], jb[i]) << 16;
-            *p = c | 0xFF00_0000;
+        let quad = |q: usize| -> [u32; 4] {
+            let mut px = [0u32; 4];
+            for (l, p) in px.iter_mut().enumerate() {
+                let i = (4 * q + l) % CHUNK;
+                let c = code(r[i], jr[i]) | code(g[i], jg[i]) << 8 | code(b[i], jb[i]) << 16;
+                *p = c | 0xFF00_0000;
+            }
+            px
+        };
+        // Four pixels at a time, each four put together before they are stored (so the
+        // compiler can build them in SIMD lanes without checking `out` against the inputs).
+        let n = out.len().min(CHUNK);
+        let (whole, rest) = out.split_at_mut(n / 4 * 4);
+        for (q, o) in whole.chunks_exact_mut(4).enumerate() {
+            let px: [tiny_skia::PremultipliedColorU8; 4] = bytemuck::cast(quad(q));
+            o.copy_from_slice(&px);
         }
-        let px: [tiny_skia::PremultipliedColorU8; CHUNK] = bytemuck::cast(px);
-        if let Some(out) = out.get_mut(..CHUNK) {
-            out.copy_from_slice(&px);
-        } else {
-            let n = out.len();
-            out.copy_from_slice(px.get(..n).unwrap_or(&[]));
+        let rest = rest.get_mut(..n % 4).unwrap_or(&mut []);
+        if !rest.is_empty() {
+            let px: [tiny_skia::PremultipliedColorU8; 4] = bytemuck::cast(quad(n / 4));
+            rest.copy_from_slice(px.get(..rest.len()).unwrap_or(&[]));
         }
     }
 

@@ -5,9 +5,11 @@ use super::output::{CHUNK, Display};
 use super::shade::{self, Shader};
 use super::{Background, Frame, RenderOptions};
 use crate::Vec3;
+use crate::raster::pipeline::blend;
 use crate::raster::{Rect, VisibilityBuffer};
 use alloc::vec;
 use alloc::vec::Vec;
+use shlight_dispatch::Isa;
 use tiny_skia::{Pixmap, PremultipliedColorU8};
 use wide::{CmpLt, f32x4};
 
@@ -29,7 +31,7 @@ pub(super) fn encode_chunk(
 ) {
     shlight_dispatch::run(
         #[inline(always)]
-        || {
+        |_| {
             let [r, g, b] = lin;
             d.tonemap.apply_chunks(d.scale, [&mut *r, &mut *g, &mut *b]);
             d.srgb.pixels([r, g, b], px);
@@ -55,6 +57,7 @@ impl Frame {
     #[inline(always)]
     fn mixed_chunk(
         &self,
+        isa: Isa,
         bg: [f32; 3],
         cov: &[f32x4; CHUNK / 4],
         planes: [&[f32; CHUNK]; 3],
@@ -68,7 +71,7 @@ impl Frame {
             let bg = f32x4::splat(bg);
             for ((l, p), c) in l.chunks_exact_mut(4).zip(p.chunks_exact(4)).zip(cov) {
                 let v = f32x4::from(<[f32; 4]>::try_from(p).unwrap_or([0.0; 4]));
-                l.copy_from_slice(&c.blend(v, bg).to_array());
+                l.copy_from_slice(&blend(isa, *c, v, bg).to_array());
             }
         }
         let [r, g, b] = &mut lin;
@@ -438,7 +441,7 @@ impl Resolve<'_> {
     ) {
         shlight_dispatch::run(
             #[inline(always)]
-            || self.pixels_shaded_body(rect, out, bg, planes),
+            |isa| self.pixels_shaded_body(isa, rect, out, bg, planes),
         );
     }
 
@@ -446,6 +449,7 @@ impl Resolve<'_> {
     #[inline(always)]
     fn pixels_shaded_body(
         &self,
+        isa: Isa,
         rect: Rect,
         out: &mut Target<'_>,
         bg: [f32; 3],
@@ -484,7 +488,7 @@ impl Resolve<'_> {
                         // Every sample covered (the common case inside a mesh): in place.
                         return encode_chunk(&f.display, [r, g, b], px);
                     }
-                    return f.mixed_chunk(bg, &cov, [r, g, b], px);
+                    return f.mixed_chunk(isa, bg, &cov, [r, g, b], px);
                 }
                 // A short chunk: padded with uncovered samples.
                 let mut dp = [1.0f32; CHUNK];
@@ -498,7 +502,7 @@ impl Resolve<'_> {
                     }
                 }
                 let [r, g, b] = &pp;
-                f.mixed_chunk(bg, &coverage(&dp), [r, g, b], px);
+                f.mixed_chunk(isa, bg, &coverage(&dp), [r, g, b], px);
             },
         );
     }

@@ -3,7 +3,7 @@
 
 use super::{Frame, RenderError, Scene, SceneTransfer, Shading};
 use crate::Vec3;
-use crate::raster::pipeline::{Emit, QUAD, RowSpan, row_fragments, row_quads};
+use crate::raster::pipeline::{Emit, QUAD, RowSpan, blend, row_fragments, row_quads};
 use crate::transfer::Transfer;
 use shlight_core::irradiance::IrradianceMatrix;
 use shlight_core::{Sh, ShRgb};
@@ -116,7 +116,7 @@ impl Emit for VertexEmit<'_> {
                 };
                 // `b0·x0 + b1·x1 + b2·x2`, as `mix3` (zero lanes without corners).
                 let v = b0 * x0[c] + q.b1 * x1[c] + q.b2 * x2[c];
-                *plane = q.pass.blend(v, f32x4::from(*plane)).into();
+                *plane = blend(s.k.isa, q.pass, v, f32x4::from(*plane)).into();
             }
         });
         row_fragments(self, &s.after(done), Some(depth));
