@@ -19,7 +19,7 @@
 //!   NEON, `simd128` where enabled, plain arrays elsewhere — so the crate stays
 //!   `#![forbid(unsafe_code)]`; the tile kernels — span drawing, the shaded-plane resolve,
 //!   the tone map and sRGB step — compiled a second time with AVX2 and chosen at run time by
-//!   [`shlight_dispatch`], whose one `unsafe` call that is: the same bits on either path);
+//!   [`shlight_dispatch`], which holds the `unsafe` that takes: the same bits on either path);
 //! - PRT rendering ([`render`]: vertex, pixel and irradiance shading plus normal and depth
 //!   views; exposure, Reinhard and ACES tone maps and exact sRGB into a `tiny_skia::Pixmap`;
 //!   colour, gradient or environment background; 1/2/4× supersampling in linear light; row
