@@ -6,23 +6,12 @@
 #[path = "common/scenes.rs"]
 mod scenes;
 
-use scenes::du_transfer;
-use shlight_core::light::{GRACE_CATHEDRAL, Light};
-use shlight_core::{ShRgb, Vec3};
+use scenes::{SHADINGS, du_transfer, light};
 use shlight_dispatch::{Path, force_baseline, path};
 use shlight_raster::Mesh;
 use shlight_raster::raster::Cull;
-use shlight_raster::render::{
-    Background, RenderOptions, Renderer, Scene, SceneTransfer, Shading, ToneMap,
-};
+use shlight_raster::render::{Background, RenderOptions, Renderer, Scene, SceneTransfer, ToneMap};
 use shlight_raster::transfer::Transfer;
-
-fn light() -> ShRgb<16> {
-    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
-    let mut l: ShRgb<16> = sun.sh();
-    l += GRACE_CATHEDRAL.pad();
-    l
-}
 
 /// The fused frame, and the phased one, with the linear image of each.
 fn frames(scene: &Scene<'_>, o: RenderOptions) -> (Vec<u8>, Vec<u8>, Vec<[u32; 3]>) {
@@ -55,13 +44,7 @@ fn baseline_and_avx2_paths_render_the_same_bits() {
             light: &l,
             albedo: [0.8, 0.7, 0.6],
         };
-        for shading in [
-            Shading::Vertex,
-            Shading::Pixel,
-            Shading::Irradiance,
-            Shading::Normals,
-            Shading::Depth,
-        ] {
+        for shading in SHADINGS {
             for tonemap in [ToneMap::Aces, ToneMap::Reinhard, ToneMap::None] {
                 for (ssaa, (w, h)) in [(1, (1283, 723)), (2, (301, 171))] {
                     for threads in [1, 2] {

@@ -5,9 +5,9 @@
 #[path = "common/scenes.rs"]
 mod scenes;
 
-use scenes::{du_transfer, info};
+use scenes::{du_transfer, info, light};
 
-use shlight_core::light::{GRACE_CATHEDRAL, Light};
+use shlight_core::light::Light;
 use shlight_core::{ShRgb, Vec3};
 use shlight_raster::Mesh;
 use shlight_raster::raster::{CameraError, Mat4, RasterError};
@@ -29,13 +29,6 @@ fn rgb_transfer(mesh: &Mesh) -> Transfer<16> {
     let mut i = info(mesh, TransferKind::Interreflected);
     i.bounces = 1;
     Transfer::from_parts(i, TransferData::Rgb(t)).unwrap()
-}
-
-fn light() -> ShRgb<16> {
-    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
-    let mut l: ShRgb<16> = sun.sh();
-    l += GRACE_CATHEDRAL.pad();
-    l
 }
 
 fn linear(r: &mut Renderer, scene: &Scene<'_>) -> Vec<[f32; 3]> {

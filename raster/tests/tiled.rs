@@ -9,9 +9,9 @@ mod common;
 #[path = "common/scenes.rs"]
 mod scenes;
 
-use scenes::du_transfer;
+use scenes::{SHADINGS, du_transfer, light};
 
-use shlight_core::light::{GRACE_CATHEDRAL, Light};
+use shlight_core::light::Light;
 use shlight_core::{ShRgb, Vec3};
 use shlight_raster::raster::{Camera, Cull, RasterStats};
 use shlight_raster::render::{
@@ -22,13 +22,6 @@ use shlight_raster::{BuildOptions, Mesh, MeshData};
 
 /// Largest difference allowed between a tiled and a phased pixmap, in 8-bit codes: none.
 const PIXEL_CODE_TOLERANCE: u8 = 0;
-
-fn light() -> ShRgb<16> {
-    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
-    let mut l: ShRgb<16> = sun.sh();
-    l += GRACE_CATHEDRAL.pad();
-    l
-}
 
 /// Large triangles crossing many tiles, two coplanar copies of one (the first drawn must
 /// win the strict depth test on ties), a sliver, a triangle far smaller than the sub-pixel
@@ -237,13 +230,7 @@ fn tiled_render_equals_the_phases_bit_for_bit() {
         },
         Background::Environment,
     ];
-    let shadings = [
-        Shading::Vertex,
-        Shading::Pixel,
-        Shading::Irradiance,
-        Shading::Normals,
-        Shading::Depth,
-    ];
+    let shadings = SHADINGS;
     for case in cases() {
         let t3 = du_transfer::<16>(&case.mesh);
         let t2 = du_transfer::<9>(&case.mesh);
@@ -541,13 +528,7 @@ fn one_sample_fast_path_equals_the_general_path() {
     let c = [0.05, 0.06, 0.08];
     let mut covered_pixels = 0usize;
     for (w, h) in [(97, 61), (128, 64), (143, 80)] {
-        for shading in [
-            Shading::Vertex,
-            Shading::Pixel,
-            Shading::Irradiance,
-            Shading::Normals,
-            Shading::Depth,
-        ] {
+        for shading in SHADINGS {
             let mut o = RenderOptions::framing(&mesh, w, h).unwrap();
             o.shading = shading;
             o.tonemap = ToneMap::Aces;

@@ -2,9 +2,28 @@
 //! cube, a floor with a box standing on it; and the exact unshadowed transfer of a mesh.
 #![allow(dead_code)] // each test file uses a different subset
 
-use shlight_core::{Basis, Sh, Zh};
+use shlight_core::light::{GRACE_CATHEDRAL, Light};
+use shlight_core::{Basis, Sh, ShRgb, Zh};
+use shlight_raster::render::Shading;
 use shlight_raster::transfer::{Transfer, TransferData, TransferInfo, TransferKind};
 use shlight_raster::{BuildOptions, Mesh, MeshData, Vec3};
+
+/// The render tests' light: a sun plus the Grace Cathedral probe.
+pub fn light() -> ShRgb<16> {
+    let sun = Light::directional(Vec3::new(0.4, 1.0, 0.6), [1.0, 0.95, 0.9], 2.5).unwrap();
+    let mut l: ShRgb<16> = sun.sh();
+    l += GRACE_CATHEDRAL.pad();
+    l
+}
+
+/// Every shading mode.
+pub const SHADINGS: [Shading; 5] = [
+    Shading::Vertex,
+    Shading::Pixel,
+    Shading::Irradiance,
+    Shading::Normals,
+    Shading::Depth,
+];
 
 /// A unit UV sphere: `stacks` bands of latitude, `slices` of longitude, one vertex at each pole
 /// (so the poles' normals are `±z` exactly: the frame construction's edge case). Normals
