@@ -41,11 +41,15 @@
 //! [`force_baseline`] turned it off. Everywhere else — other architectures, `no_std` builds —
 //! [`run`] just calls the closure.
 //!
+//! Besides, [`prefetch`]: a cache hint for loads coming up (`prefetcht0`, on both paths).
+//!
 //! ## Safety
-//! Two `unsafe` blocks: [`run`] calls the `#[target_feature(enable = "avx,avx2")]` trampoline,
-//! which is sound exactly when the CPU has those features — checked right before the call,
-//! every call; [`Isa::blendv`] uses `blendvps` only through an [`Isa`] that says AVX2, which
-//! only that trampoline makes (its field is private). Everything else is safe code.
+//! Three small `unsafe` blocks: [`run`] calls the `#[target_feature(enable = "avx,avx2")]`
+//! trampoline, which is sound exactly when the CPU has those features — checked right before
+//! the call, every call; [`Isa::blendv`] uses `blendvps` only through an [`Isa`] that says
+//! AVX2, which only that trampoline makes (its field is private); [`prefetch`] issues
+//! `prefetcht0`, part of every `x86_64`, which reads no value and cannot fault. Everything
+//! else is safe code.
 #![no_std]
 
 #[cfg(feature = "std")]
@@ -152,6 +156,31 @@ fn blendv_avx(mask: [f32; 4], t: [f32; 4], f: [f32; 4]) -> [f32; 4] {
     }
 }
 
+/// Asks the processor to bring the cache lines of `*r` into its caches ahead of a load
+/// (`prefetcht0` on `x86_64`, on both paths; nothing elsewhere). Only a hint: it changes
+/// no value and never faults.
+#[inline(always)]
+pub fn prefetch<T>(r: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let p = (r as *const T).cast::<i8>();
+        let mut off = 0;
+        while off < size_of::<T>().max(1) {
+            // SAFETY: `prefetcht0` is SSE, part of every `x86_64`; it reads no value and
+            // cannot fault, whatever the address (and `wrapping_add` keeps the arithmetic
+            // defined).
+            #[allow(unsafe_code)]
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(off));
+            }
+            off += 64;
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = r;
+}
+
 /// Runs `f` through the copy compiled for [`path`], handing it that copy's [`Isa`]: the same
 /// result on either path (see the crate docs for why, and for what gets compiled twice). Each
 /// path's copy is one function of its own, never inlined into the caller (so that what was
@@ -213,6 +242,14 @@ mod tests {
         assert_eq!(slow.1, Path::Baseline);
         assert_eq!(fast.1 == Path::Avx2, avx2_available());
         assert_eq!(path() == Path::Avx2, avx2_available());
+    }
+
+    #[test]
+    fn prefetch_changes_nothing() {
+        let big = [7u8; 300];
+        prefetch(&big);
+        prefetch(&());
+        assert!(big.iter().all(|&b| b == 7));
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! a lane whose ray is finished takes the next ray of the batch. The rays are independent, so
 //! while one waits for a node or a triangle to arrive from memory the processor works on the
 //! others: the latency of cache misses, which dominates single-ray traversal of a large tree,
-//! overlaps. Each ray does exactly the work (same boxes, same triangles, same order) and gets
+//! overlaps — the more so as each lane, having picked its next node, asks for it ahead
+//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. Each ray does exactly the work (same boxes, same triangles, same order) and gets
 //! exactly the answer of the single-ray traversal.
 
 use super::traverse::{
@@ -179,6 +180,10 @@ fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     }
     lane.sp = sp - 1;
     lane.cur = lane.stack[sp - 1];
+    // The other lanes run before this one's next node is read: time for it to arrive.
+    if let Some(next) = bvh.nodes.get(lane.cur as usize) {
+        shlight_dispatch::prefetch(next);
+    }
     None
 }
 
@@ -264,6 +269,10 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
         if entry <= reach {
             lane.cur = node;
             lane.sp = sp;
+            // As in `occluded_step`: the node has the other lanes' turns to arrive.
+            if let Some(next) = bvh.nodes.get(node as usize) {
+                shlight_dispatch::prefetch(next);
+            }
             return false;
         }
     }
