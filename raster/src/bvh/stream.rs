@@ -5,8 +5,9 @@
 //! while one waits for a node or a triangle to arrive from memory the processor works on the
 //! others: the latency of cache misses, which dominates single-ray traversal of a large tree,
 //! overlaps — the more so as each lane, having picked its next node, asks for it ahead
-//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. Each ray does exactly the work (same boxes, same triangles, same order) and gets
-//! exactly the answer of the single-ray traversal.
+//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. Each ray does
+//! exactly the work (same boxes, same triangles, same order) and gets exactly the answer of
+//! the single-ray traversal.
 
 use super::traverse::{
     Best, closest_prepared, leaf_mask, leaf_occluded, leaf_range, occluded_prepared,
