@@ -21,6 +21,7 @@
 //! fused multiply-add by itself, and with the `fma` feature off, [`f32::mul_add`] is the same
 //! correctly rounded call on both paths) nor anything else that rounds differently, so both
 //! copies compute **the same bits** — `shlight-raster` tests its frames bit for bit on both.
+//! ([`Isa::blendv`] selects exactly what a bit select does for comparison masks.)
 //!
 //! ## What gets the AVX2 code
 //! Target features reach code only by inlining: the closure's body and whatever it inlines.
@@ -32,8 +33,9 @@
 //! out of line is baseline code. Also, what the closure captures are references behind the
 //! closure's own pointer, which carry no "does not alias" information: a loop writing
 //! through a captured slice while reading others may not vectorise (its overlap checks can
-//! fail to form) where the same loop behind a function's `&mut` parameter did — write into a
-//! local array and copy it out.
+//! fail to form) where the same loop behind a function's `&mut` parameter did — build a few
+//! values at a time in registers and store each group (a whole local array copied out with
+//! wider loads than its stores stalls on store forwarding).
 //!
 //! ## When the AVX2 path is taken
 //! On `x86_64` with the `std` feature (default) when `std::is_x86_feature_detected!` reports
@@ -184,8 +186,8 @@ pub fn prefetch<T>(r: &T) {
 /// Runs `f` through the copy compiled for [`path`], handing it that copy's [`Isa`]: the same
 /// result on either path (see the crate docs for why, and for what gets compiled twice). Each
 /// path's copy is one function of its own, never inlined into the caller (so that what was
-/// one out-of-line function before stays one, whichever path runs). Costs two relaxed atomic
-/// loads, a branch and a call.
+/// one out-of-line function before stays one, whichever path runs). Costs three relaxed atomic
+/// loads (the feature cache and the override), a branch and a call.
 #[inline(always)]
 pub fn run<R, F: FnOnce(Isa) -> R>(f: F) -> R {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
