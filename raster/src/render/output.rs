@@ -158,8 +158,8 @@ impl SrgbEncoder {
     /// when `x ≥ th`; each pixel (`r | g << 8 | b << 16 | 255 << 24`, the bytes of a
     /// [`PremultipliedColorU8`](tiny_skia::PremultipliedColorU8) as a little-endian `u32`)
     /// is put together in registers (codes stored byte by byte and read back as a vector
-    /// stall on store forwarding), into a local array that the loop fills in SIMD lanes where
-    /// the target has the integer vector instructions for it (AVX2), then copied out.
+    /// stall on store forwarding), four at a time — in SIMD lanes where the target has the
+    /// integer vector instructions for it (AVX2) — and each four stored at once.
     #[inline(always)]
     pub(crate) fn pixels(
         &self,
