@@ -882,7 +882,7 @@ impl EdgeBound {
 /// `⌈a / b⌉` for `b > 0` without an integer division (tens of cycles on common CPUs): the
 /// `f64` quotient (three roundings of `2⁻⁵³`: within one of the exact one when it is below
 /// `2⁵¹`), corrected by exact (saturating) products, one step each way branch-free and then
-/// as many as needed. Equals [`ceil_div`] (tested).
+/// as many as needed. Equals the test reference `ceil_div` (tested).
 #[inline]
 fn ceil_div_pos(a: i64, b: i64) -> i64 {
     let q0 = (a as f64 / b as f64) as i64;
