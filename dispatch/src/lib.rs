@@ -46,13 +46,13 @@
 //! Besides, [`prefetch`]: a cache hint for loads coming up (`prefetcht0`, on both paths).
 //!
 //! ## Safety
-//! Four small `unsafe` blocks: [`run`] calls the `#[target_feature(enable = "avx,avx2")]`
-//! trampoline, which is sound exactly when the CPU has those features — checked right before
-//! the call, every call; [`Isa::blendv`] calls its AVX helper only through an [`Isa`] that
-//! says AVX2, which only that trampoline makes (its field is private), and the helper
-//! reinterprets `[f32; 4]` as `__m128` and back (16 bytes of plain data either way);
-//! [`prefetch`] issues `prefetcht0`, part of every `x86_64`, which reads no value and cannot
-//! fault. Everything else is safe code.
+//! Four small `unsafe` blocks (and one in its tests, behind the same check): [`run`] calls
+//! the `#[target_feature(enable = "avx,avx2")]` trampoline, which is sound exactly when the
+//! CPU has those features — checked right before the call, every call; [`Isa::blendv`] calls
+//! its AVX helper only through an [`Isa`] that says AVX2, which only that trampoline makes
+//! (its field is private), and the helper reinterprets `[f32; 4]` as `__m128` and back (16
+//! bytes of plain data either way); [`prefetch`] issues `prefetcht0`, part of every
+//! `x86_64`, which reads no value and cannot fault. Everything else is safe code.
 #![no_std]
 
 #[cfg(feature = "std")]

@@ -260,6 +260,14 @@ impl RayCaster for Bvh {
 }
 
 impl Bvh {
+    /// Asks for node `i` ahead of reading it (a cache hint: nothing for an index out of range).
+    #[inline(always)]
+    pub(crate) fn prefetch_node(&self, i: u32) {
+        if let Some(n) = self.nodes.get(i as usize) {
+            shlight_dispatch::prefetch(n);
+        }
+    }
+
     /// The corners of a leaf-order triangle.
     #[inline(always)]
     pub(crate) fn corners(&self, t: &[u32; 3]) -> Option<(&[f32; 3], &[f32; 3], &[f32; 3])> {

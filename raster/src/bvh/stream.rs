@@ -182,9 +182,7 @@ fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     lane.sp = sp - 1;
     lane.cur = lane.stack[sp - 1];
     // The other lanes run before this one's next node is read: time for it to arrive.
-    if let Some(next) = bvh.nodes.get(lane.cur as usize) {
-        shlight_dispatch::prefetch(next);
-    }
+    bvh.prefetch_node(lane.cur);
     None
 }
 
@@ -271,9 +269,7 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
             lane.cur = node;
             lane.sp = sp;
             // As in `occluded_step`: the node has the other lanes' turns to arrive.
-            if let Some(next) = bvh.nodes.get(node as usize) {
-                shlight_dispatch::prefetch(next);
-            }
+            bvh.prefetch_node(node);
             return false;
         }
     }
