@@ -3,13 +3,17 @@
 //! [`Bvh`] is built top-down as a binary tree with the **binned surface area heuristic** (SAH;
 //! 16 bins per axis over the triangle box centres, all three axes tried), then collapsed into
 //! a 4-wide tree (each node takes the largest-area grandchildren until it has four children;
-//! a node whose children are all leaves gives its free slots to halves of its largest leaves,
-//! whose triangles are then culled by their own boxes: on the 200k-triangle dragon 4 % of the
-//! slots stay empty instead of 24 %) and flattened depth-first into one array of 128-byte
-//! nodes that hold their children's boxes in structure-of-arrays form, so one node fetch
-//! decides which of four children a ray enters with four-lane arithmetic. Triangles are
-//! stored in leaf order as vertex indices into a copy of the positions renumbered by first
-//! use (12 + 12 bytes per triangle and vertex).
+//! a node whose children are all leaves gives its free slots to halves of its largest leaves
+//! of more than one packet, split at a packet boundary, whose halves are then culled by their
+//! own boxes) and flattened depth-first into one array of 128-byte nodes that hold their
+//! children's boxes in structure-of-arrays form, so one node fetch decides which of four
+//! children a ray enters with four-lane arithmetic. A leaf's triangles are stored inline, in
+//! **packets of four** whose corners are laid out in structure-of-arrays form (144 bytes per
+//! packet, NaN padding, no index indirection), and a ray tests a whole packet at once with
+//! four-lane arithmetic; the SAH counts a leaf's cost in packets, so leaves fill up to four
+//! triangles (or eight: two packets) where that pays. The 200k-triangle dragon's tree has
+//! 18,396 nodes and about 54,000 packets holding 3.75 triangles each (10.5 MiB in all, ids
+//! included).
 //!
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
 //!   input gives the same tree, bit for bit, on every run and platform.
@@ -25,10 +29,12 @@
 //!   are specialised per direction octant at compile time.
 //! - **Batches** ([`RayCaster::occluded_batch`], [`RayCaster::closest_hit_batch`]): the rays
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
-//!   different rays overlap; the answers are those of the single-ray queries, bit for bit.
-//!   On a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
-//!   this measured about 1.6× faster for occlusion and 1.45× for closest hit (BENCHMARKS.md);
-//!   prefer it whenever several rays are at hand (e.g. all the rays of one vertex).
+//!   different rays overlap, by a copy compiled for AVX2 where the processor has it
+//!   (`shlight_dispatch`; the same operations, so the same bits); the answers are those of
+//!   the single-ray queries, bit for bit. On a tree much larger than the processor's L2 cache
+//!   (the 200k-triangle dragon: 10.5 MiB) this measured about 1.7× faster for occlusion and
+//!   1.45× for closest hit (BENCHMARKS.md); prefer it whenever several rays are at hand
+//!   (e.g. all the rays of one vertex).
 //! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
 //!   for a segment starting behind its origin (`t_min < 0`), by `4γ(3)·|t_min|` more, since
 //!   the relative slack shrinks negative distances — boxes are padded by `2⁻²⁰` of
@@ -81,9 +87,10 @@ use shlight_core::Vec3;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BvhOptions {
     /// Most triangles in a leaf; clamped to `1..=`[`BvhOptions::MAX_LEAF_SIZE`]. Default 8
-    /// (the SAH usually stops earlier, at 1–4).
+    /// (two packets of four; the SAH often stops at one).
     pub max_leaf_size: u32,
-    /// Cost of visiting a node relative to one triangle test, for the SAH. Default `1.0`;
+    /// Cost of visiting a node relative to testing one packet of four triangles, for the
+    /// SAH. Default `1.0`;
     /// non-finite or negative values are replaced by the default.
     pub traversal_cost: f32,
 }
@@ -108,22 +115,22 @@ impl Default for BvhOptions {
 /// The most triangles a [`Bvh`] indexes: `2³¹ − 1` (child references keep one bit for "leaf").
 pub const MAX_TRIANGLES: usize = (1 << 31) - 1;
 
-/// A child reference with this bit set is a leaf: the low bits are the first triangle (in leaf
-/// order) and the node's `count` the number of triangles.
+/// A child reference with this bit set is a leaf: the low bits are its first triangle packet
+/// ([`TriPack`]) and the node's `count` the number of packets.
 pub(crate) const LEAF: u32 = 1 << 31;
 
 /// Children per flattened node.
 pub(crate) const WIDTH: usize = 4;
 
-/// The low bits of a node's `count` entries hold the child's triangle count.
+/// The low bits of a node's `count` entries hold the child's packet count.
 pub(crate) const COUNT_MASK: u32 = 0xFF;
 
 /// Bits `24..28` of a node's `count[0]` hold its leaf mask: bit `i` set when child `i` is a
 /// leaf (or an empty slot).
 pub(crate) const LEAF_MASK_SHIFT: u32 = 24;
 
-/// A flattened inner node of [`WIDTH`] children: their boxes (`[axis][child]`), and per child
-/// a reference (inner-node index, or [`LEAF`] | first triangle) and a triangle count (low
+/// A flattened inner node of [`WIDTH`] children: their boxes (`[plane][child]`), and per child
+/// a reference (inner-node index, or [`LEAF`] | first packet) and a packet count (low
 /// byte of `count`; 0 for an inner child). Bits 8–15 and 16–23 of `count[k]` hold the visiting
 /// order for direction octants `2k` and `2k + 1` (four 2-bit child indices, nearest first);
 /// bits 24–27 of `count[0]` the leaf mask ([`LEAF_MASK_SHIFT`]).
@@ -131,10 +138,32 @@ pub(crate) const LEAF_MASK_SHIFT: u32 = 24;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub(crate) struct Node {
-    pub min: [[f32; WIDTH]; 3],
-    pub max: [[f32; WIDTH]; 3],
+    /// The children's box minima per axis (`planes[k]`, axis `k`), then their maxima
+    /// (`planes[3 + k]`).
+    pub planes: [[f32; WIDTH]; 6],
     pub child: [u32; WIDTH],
     pub count: [u32; WIDTH],
+}
+
+/// Triangles per leaf packet ([`TriPack`]).
+pub(crate) const PACK: usize = crate::ray::LANES4;
+
+/// Up to [`PACK`] triangles of a leaf, their corners in structure-of-arrays form
+/// (`[corner][axis][lane]`, 144 bytes), so that one ray tests them all at once
+/// ([`Prepared::intersect4`](crate::ray::Prepared::intersect4)). Lanes past the end of a leaf
+/// are padding: NaN corners, which never hit.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub(crate) struct TriPack {
+    pub v: crate::ray::Corners4,
+}
+
+impl PartialEq for TriPack {
+    /// Bitwise, so that NaN padding equals itself.
+    fn eq(&self, o: &Self) -> bool {
+        let bits = |p: &Self| p.v.map(|c| c.map(|a| a.map(f32::to_bits)));
+        bits(self) == bits(o)
+    }
 }
 
 /// A bounding volume hierarchy over triangles; see the [module docs](self).
@@ -146,12 +175,12 @@ pub(crate) struct Node {
 pub struct Bvh {
     /// Inner nodes; node 0 is the root (always present).
     nodes: Vec<Node>,
-    /// Triangles in leaf order, as indices into `verts`.
-    tris: Vec<[u32; 3]>,
-    /// Vertex positions, numbered in order of first use by `tris` (for locality).
-    verts: Vec<[f32; 3]>,
-    /// Original triangle index of each entry of `tris`.
-    ids: Vec<u32>,
+    /// The leaves' triangles in packets of [`PACK`], in leaf order.
+    packs: Vec<TriPack>,
+    /// Original triangle index of each lane of `packs` (`u32::MAX` for padding).
+    ids: Vec<[u32; PACK]>,
+    /// Number of triangles indexed.
+    triangles: usize,
     /// Bounds of all indexed triangles (`None` when empty).
     bounds: Option<Aabb>,
     /// Number of node levels on the longest root-to-leaf path.
@@ -192,10 +221,11 @@ impl Bvh {
     /// Number of triangles indexed.
     #[must_use]
     pub fn triangle_count(&self) -> usize {
-        self.tris.len()
+        self.triangles
     }
 
-    /// Number of inner nodes (each 128 bytes).
+    /// Number of inner nodes (each 128 bytes; the leaves' triangle packets come on top, see
+    /// [`Bvh::memory_bytes`]).
     #[must_use]
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -225,9 +255,8 @@ impl Bvh {
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * size_of::<Node>()
-            + self.tris.len() * size_of::<[u32; 3]>()
-            + self.verts.len() * size_of::<[f32; 3]>()
-            + self.ids.len() * 4
+            + self.packs.len() * size_of::<TriPack>()
+            + self.ids.len() * size_of::<[u32; PACK]>()
     }
 }
 
@@ -266,12 +295,5 @@ impl Bvh {
         if let Some(n) = self.nodes.get(i as usize) {
             shlight_dispatch::prefetch(n);
         }
-    }
-
-    /// The corners of a leaf-order triangle.
-    #[inline(always)]
-    pub(crate) fn corners(&self, t: &[u32; 3]) -> Option<(&[f32; 3], &[f32; 3], &[f32; 3])> {
-        let v = |i: u32| self.verts.get(i as usize);
-        Some((v(t[0])?, v(t[1])?, v(t[2])?))
     }
 }

@@ -350,6 +350,124 @@ impl Prepared {
     }
 }
 
+/// Triangles per [`Prepared::intersect4`] call (the BVH's leaf packets).
+pub(crate) const LANES4: usize = 4;
+
+/// Four triangles' corners in structure-of-arrays form: `[corner][axis][lane]`.
+pub(crate) type Corners4 = [[[f32; LANES4]; 3]; 3];
+
+/// The results of [`Prepared::intersect4`], one lane per triangle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TriHit4 {
+    /// Ray parameters (as [`TriHit::t`]); NaN for a lane that misses (the `false` of
+    /// [`Prepared::intersect_flat`]).
+    pub t: [f32; LANES4],
+    /// Edge functions of the second corners.
+    pub v: [f32; LANES4],
+    /// Edge functions of the third corners.
+    pub w: [f32; LANES4],
+    /// Sums of the edge functions.
+    pub det: [f32; LANES4],
+}
+
+/// A condition as a lane mask: all ones when `c` holds, else zero.
+#[inline(always)]
+fn mask(c: bool) -> u32 {
+    u32::from(c).wrapping_neg()
+}
+
+impl TriHit4 {
+    /// Whether some lane's `t` lies in the open segment `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn any_in_segment(&self, t_min: f32, t_max: f32) -> bool {
+        let m: [u32; LANES4] =
+            core::array::from_fn(|i| mask(t_min < self.t[i]) & mask(self.t[i] < t_max));
+        (m[0] | m[1] | m[2] | m[3]) != 0
+    }
+
+    /// The lanes whose `t` lies in `(t_min, t_max]`, as bits (bit `i` for lane `i`).
+    #[inline(always)]
+    pub fn in_segment_closed(&self, t_min: f32, t_max: f32) -> u32 {
+        let m: [u32; LANES4] =
+            core::array::from_fn(|i| mask(t_min < self.t[i]) & mask(self.t[i] <= t_max) & (1 << i));
+        m[0] | m[1] | m[2] | m[3]
+    }
+
+    /// Lane `i` as a [`TriHit`].
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> TriHit {
+        let i = i % LANES4;
+        TriHit {
+            t: self.t[i],
+            v: self.v[i],
+            w: self.w[i],
+            det: self.det[i],
+        }
+    }
+}
+
+impl Prepared {
+    /// [`Prepared::intersect_flat`] for four triangles at once, lane by lane: exactly the same
+    /// operations in the same order per lane (so the same bits), written over fixed-size
+    /// arrays so that the compiler evaluates the lanes together in SIMD registers. A lane that
+    /// misses, or whose corners are NaN (padding), gives `t = NaN`, which no segment test
+    /// accepts.
+    #[inline(always)]
+    pub fn intersect4(&self, tri: &Corners4) -> TriHit4 {
+        let [kx, ky, kz] = self.k;
+        let [sx, sy, sz] = self.shear;
+        let o = self.org;
+        // `min(2)`: the axes are in range by construction; this only spares bounds checks.
+        let (kx, ky, kz) = (kx.min(2), ky.min(2), kz.min(2));
+        let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
+        // Corner `c` on the permuted axes, relative to the origin, sheared so that the ray
+        // is the +z axis.
+        let corner = |c: usize| {
+            let p = &tri[c % 3];
+            let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
+            let z: [f32; LANES4] = core::array::from_fn(|i| pz[i] - oz);
+            let x: [f32; LANES4] = core::array::from_fn(|i| (px[i] - ox) - sx * z[i]);
+            let y: [f32; LANES4] = core::array::from_fn(|i| (py[i] - oy) - sy * z[i]);
+            (x, y, z)
+        };
+        let (ax, ay, az) = corner(0);
+        let (bx, by, bz) = corner(1);
+        let (cx, cy, cz) = corner(2);
+        let mut u: [f32; LANES4] = core::array::from_fn(|i| cx[i] * by[i] - cy[i] * bx[i]);
+        let mut v: [f32; LANES4] = core::array::from_fn(|i| ax[i] * cy[i] - ay[i] * cx[i]);
+        let mut w: [f32; LANES4] = core::array::from_fn(|i| bx[i] * ay[i] - by[i] * ax[i]);
+        let zero: [u32; LANES4] =
+            core::array::from_fn(|i| mask(u[i] == 0.0) | mask(v[i] == 0.0) | mask(w[i] == 0.0));
+        if (zero[0] | zero[1] | zero[2] | zero[3]) != 0 {
+            // Rare: those lanes' edge functions again in f64, as `intersect_flat` does.
+            let e = |px: f32, py: f32, qx: f32, qy: f32| {
+                (f64::from(px) * f64::from(qy) - f64::from(py) * f64::from(qx)) as f32
+            };
+            for i in 0..LANES4 {
+                if zero[i] != 0 {
+                    u[i] = e(cx[i], cy[i], bx[i], by[i]);
+                    v[i] = e(ax[i], ay[i], cx[i], cy[i]);
+                    w[i] = e(bx[i], by[i], ax[i], ay[i]);
+                }
+            }
+        }
+        let det: [f32; LANES4] = core::array::from_fn(|i| u[i] + v[i] + w[i]);
+        let t: [f32; LANES4] = core::array::from_fn(|i| {
+            (u[i] * (sz * az[i]) + v[i] * (sz * bz[i]) + w[i] * (sz * cz[i])) / det[i]
+        });
+        // Bit masks rather than `bool`s, which the compiler keeps in SIMD registers.
+        let ok: [u32; LANES4] = core::array::from_fn(|i| {
+            let negative = mask(u[i] < 0.0) | mask(v[i] < 0.0) | mask(w[i] < 0.0);
+            let positive = mask(0.0 < u[i]) | mask(0.0 < v[i]) | mask(0.0 < w[i]);
+            !(negative & positive) & mask(det[i] != 0.0)
+        });
+        let t = core::array::from_fn(|i| {
+            f32::from_bits((t[i].to_bits() & ok[i]) | (f32::NAN.to_bits() & !ok[i]))
+        });
+        TriHit4 { t, v, w, det }
+    }
+}
+
 /// The result of [`Prepared::intersect`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TriHit {
@@ -467,5 +585,88 @@ impl RayCaster for BruteForce {
             }
         }
         best.map(|(h, id)| h.to_hit(id))
+    }
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::format;
+    use shlight_core::sampling::Pcg32;
+
+    /// Lane `i` of `h` against the scalar test: the same bits for `t`, `v`, `w`, `det` on a
+    /// hit, and `t = NaN` (never in a segment) on a miss. Tolerance: none (bitwise).
+    // Lanes are indexed across several arrays at once.
+    #[allow(clippy::needless_range_loop)]
+    fn check_lanes(p: &Prepared, tri: &Corners4, what: &str) -> usize {
+        let h = p.intersect4(tri);
+        let mut hits = 0;
+        for i in 0..LANES4 {
+            let corner = |c: usize| [tri[c][0][i], tri[c][1][i], tri[c][2][i]];
+            let (s, ok) = p.intersect_flat(&corner(0), &corner(1), &corner(2));
+            let l = h.lane(i);
+            if ok {
+                let same = [(s.t, l.t), (s.v, l.v), (s.w, l.w), (s.det, l.det)]
+                    .iter()
+                    .all(|(a, b)| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+                assert!(same, "{what} lane {i}: scalar {s:?}, lanes {l:?}");
+                hits += 1;
+            } else {
+                assert!(
+                    l.t.is_nan(),
+                    "{what} lane {i}: scalar miss, lanes t = {}",
+                    l.t
+                );
+            }
+        }
+        hits
+    }
+
+    #[test]
+    fn four_lanes_equal_the_scalar_test_bit_for_bit() {
+        let mut r = Pcg32::from_seed(41);
+        let mut hits = 0;
+        let mut f = |lo: f32, hi: f32| lo + (hi - lo) * r.next_f32();
+        for case in 0..20_000 {
+            // Coordinates on a coarse grid (exact edges, shared vertices, edge-on rays and
+            // zero edge functions happen often) or continuous.
+            let grid = case % 2 == 0;
+            let mut g = |lo: f32, hi: f32| {
+                let x = f(lo, hi);
+                if grid { (x * 2.0).round() * 0.5 } else { x }
+            };
+            let origin = Vec3::new(g(-2.0, 2.0), g(-2.0, 2.0), g(-2.0, 2.0));
+            let mut dir = Vec3::new(g(-1.0, 1.0), g(-1.0, 1.0), g(-1.0, 1.0));
+            if dir.length_squared() == 0.0 {
+                dir = Vec3::new(0.0, -0.0, 1.0);
+            }
+            let Some(p) = Prepared::new(&Ray::new(origin, dir)) else {
+                continue;
+            };
+            let mut tri: Corners4 = [[[0.0; LANES4]; 3]; 3];
+            for lane in 0..LANES4 {
+                for corner in tri.iter_mut() {
+                    for axis in corner.iter_mut() {
+                        axis[lane] = g(-2.0, 2.0);
+                    }
+                }
+            }
+            // Lane 3 of some cases: padding (NaN) or a degenerate (point) triangle.
+            if case % 5 == 0 {
+                for corner in tri.iter_mut() {
+                    for axis in corner.iter_mut() {
+                        axis[3] = f32::NAN;
+                    }
+                }
+            } else if case % 5 == 1 {
+                for corner in tri.iter_mut() {
+                    for (k, axis) in corner.iter_mut().enumerate() {
+                        axis[3] = origin.to_array()[k] + dir.to_array()[k];
+                    }
+                }
+            }
+            hits += check_lanes(&p, &tri, &format!("case {case}"));
+        }
+        // Enough hits that the comparison means something (about 1 in 7 lanes).
+        assert!(hits > 5_000, "only {hits} hits");
     }
 }

@@ -785,8 +785,10 @@ fn build_is_deterministic() {
     let a = Bvh::new(&bunny);
     let b = Bvh::new(&bunny.clone());
     assert_eq!(a, b);
+    // A real tree, not a few big leaves: the bunny's 3,674 triangles take about 300 nodes
+    // (leaves of up to two packets of four).
     assert!(
-        a.node_count() > 1_000 && a.depth() <= 64,
+        a.node_count() > 200 && a.depth() <= 64,
         "{} nodes, depth {}",
         a.node_count(),
         a.depth()

@@ -1,6 +1,8 @@
 //! Binned-SAH construction and flattening of a [`Bvh`].
 
-use super::{Bvh, BvhOptions, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, MAX_TRIANGLES, Node, WIDTH};
+use super::{
+    Bvh, BvhOptions, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, MAX_TRIANGLES, Node, PACK, TriPack, WIDTH,
+};
 use crate::Aabb;
 use crate::ray::{corners, offset_scale};
 use alloc::vec;
@@ -78,7 +80,14 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
     (((c - lo) * scale) as usize).min(BINS - 1)
 }
 
-/// The best SAH split of `refs` as `(axis, first bin of the right side, Σ area · count)`, or
+/// Leaf cost of `n` triangles in the SAH: the packets of [`PACK`] they take (one packet test
+/// costs about one triangle test, whatever the lanes used).
+#[inline]
+fn packets(n: usize) -> f64 {
+    n.div_ceil(PACK) as f64
+}
+
+/// The best SAH split of `refs` as `(axis, first bin of the right side, Σ area · packets)`, or
 /// `None` when every centroid falls in one bin on every axis.
 fn sah_split(prims: &[Prim], refs: &[u32], centroids: &Bounds) -> Option<(usize, usize, f64)> {
     let mut best: Option<(usize, usize, f64)> = None;
@@ -106,7 +115,7 @@ fn sah_split(prims: &[Prim], refs: &[u32], centroids: &Bounds) -> Option<(usize,
             acc.grow(&boxes[b]);
             n += counts[b];
             right_cost[b] = if n > 0 {
-                acc.half_area() * n as f64
+                acc.half_area() * packets(n)
             } else {
                 -1.0
             };
@@ -119,7 +128,7 @@ fn sah_split(prims: &[Prim], refs: &[u32], centroids: &Bounds) -> Option<(usize,
             if n == 0 || right_cost[b] < 0.0 {
                 continue;
             }
-            let cost = acc.half_area() * n as f64 + right_cost[b];
+            let cost = acc.half_area() * packets(n) + right_cost[b];
             if best.is_none_or(|(_, _, c)| cost < c) {
                 best = Some((axis, b, cost));
             }
@@ -168,8 +177,14 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
         }
     }
     let empty_node = Node {
-        min: [[f32::INFINITY; WIDTH]; 3],
-        max: [[f32::NEG_INFINITY; WIDTH]; 3],
+        planes: [
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+        ],
         child: [LEAF; WIDTH],
         count: [0; WIDTH],
     };
@@ -178,9 +193,9 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
         set_orders(&mut root);
         return Bvh {
             nodes: vec![root],
-            tris: Vec::new(),
-            verts: Vec::new(),
-            ids,
+            packs: Vec::new(),
+            ids: Vec::new(),
+            triangles: 0,
             bounds: None,
             depth: 1,
         };
@@ -240,9 +255,9 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
                 let ratio = if area > 0.0 {
                     cost / area
                 } else {
-                    count as f64
+                    packets(count)
                 };
-                if count <= max_leaf && count as f64 <= traversal_cost + ratio {
+                if count <= max_leaf && packets(count) <= traversal_cost + ratio {
                     continue;
                 }
                 partition(&prims, range, &cb, axis, bin)
@@ -269,53 +284,43 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
         work.push((left, depth + 1));
     }
 
-    let mut flat = Vec::with_capacity(nodes.len() / 2 + 1);
+    let tree = Tree {
+        nodes: &nodes,
+        prims: &prims,
+        refs: &refs,
+        tris: &tris,
+        ids: &ids,
+        pad,
+        empty: empty_node,
+    };
+    let mut out = Out {
+        nodes: Vec::with_capacity(nodes.len() / 2 + 1),
+        packs: Vec::with_capacity(tris.len() / 2 + 1),
+        ids: Vec::with_capacity(tris.len() / 2 + 1),
+    };
     let depth = match nodes[0].children {
-        Some(_) => {
-            let tree = Tree {
-                nodes: &nodes,
-                prims: &prims,
-                refs: &refs,
-                pad,
-                empty: empty_node,
-            };
-            flatten(&tree, 0, &mut flat)
-        }
+        Some(_) => flatten(&tree, 0, &mut out),
         None => {
             // A root that is one leaf: one inner node with the leaf and an empty child.
             let mut n = empty_node;
-            set_child(&mut n, 0, &nodes[0], LEAF, pad);
-            flat.push(n);
+            tree.set_child(&mut n, 0, &nodes[0], LEAF, &mut out);
+            out.nodes.push(n);
             1
         }
     };
-
+    let Out {
+        nodes: mut flat,
+        packs,
+        ids: pack_ids,
+    } = out;
     for n in &mut flat {
         set_orders(n);
     }
-
-    // Vertices renumbered in order of first use by the leaf-ordered triangles.
-    let mut number = vec![u32::MAX; positions.len()];
-    let mut verts = Vec::new();
-    let mut tris_out = Vec::with_capacity(refs.len());
-    for &r in &refs {
-        let id = ids[r as usize] as usize;
-        let t = triangles[id];
-        tris_out.push(t.map(|v| {
-            let n = &mut number[v as usize];
-            if *n == u32::MAX {
-                *n = verts.len() as u32;
-                verts.push(positions[v as usize].to_array());
-            }
-            *n
-        }));
-    }
-    let ids_out = refs.iter().map(|&r| ids[r as usize]).collect();
     Bvh {
         nodes: flat,
-        tris: tris_out,
-        verts,
-        ids: ids_out,
+        packs,
+        ids: pack_ids,
+        triangles: tris.len(),
         bounds: Some(bounds),
         depth,
     }
@@ -327,12 +332,12 @@ pub(super) fn build(positions: &[Vec3], triangles: &[[u32; 3]], options: &BvhOpt
 fn set_orders(n: &mut Node) {
     for octant in 0..8usize {
         let key = |i: usize| {
-            if n.min[0][i] > n.max[0][i] {
+            if n.planes[0][i] > n.planes[3][i] {
                 return f64::INFINITY;
             }
             (0..3)
                 .map(|k| {
-                    let c = 0.5 * (f64::from(n.min[k][i]) + f64::from(n.max[k][i]));
+                    let c = 0.5 * (f64::from(n.planes[k][i]) + f64::from(n.planes[3 + k][i]));
                     if octant >> k & 1 != 0 { -c } else { c }
                 })
                 .sum::<f64>()
@@ -355,30 +360,77 @@ fn set_leaf_mask(n: &mut Node) {
     n.count[0] = (n.count[0] & !field) | leaves << LEAF_MASK_SHIFT;
 }
 
-fn set_child(n: &mut Node, side: usize, child: &BuildNode, reference: u32, pad: f32) {
-    for k in 0..3 {
-        n.min[k][side] = child.bounds.lo[k] - pad;
-        n.max[k][side] = child.bounds.hi[k] + pad;
-    }
-    if child.children.is_some() {
-        n.child[side] = reference;
-        n.count[side] = 0;
-    } else {
-        n.child[side] = LEAF | child.start as u32;
-        n.count[side] = child.count as u32 & COUNT_MASK;
-    }
-}
-
-/// What [`flatten`] reads: the binary build tree, the triangles' boxes and the leaf order.
+/// What [`flatten`] reads: the binary build tree, the triangles' boxes, corners and original
+/// indices, and the leaf order.
 struct Tree<'a> {
     nodes: &'a [BuildNode],
     prims: &'a [Prim],
     refs: &'a [u32],
+    tris: &'a [[[f32; 3]; 3]],
+    ids: &'a [u32],
     pad: f32,
     empty: Node,
 }
 
+/// What [`flatten`] writes: the flattened nodes, and the leaves' triangle packets and their
+/// lanes' original indices.
+struct Out {
+    nodes: Vec<Node>,
+    packs: Vec<TriPack>,
+    ids: Vec<[u32; PACK]>,
+}
+
 impl Tree<'_> {
+    /// Writes build node `child` as slot `side` of `n`: its padded box, and either the inner
+    /// node `reference` or, for a leaf, its triangles appended to `out` as packets.
+    fn set_child(
+        &self,
+        n: &mut Node,
+        side: usize,
+        child: &BuildNode,
+        reference: u32,
+        out: &mut Out,
+    ) {
+        for k in 0..3 {
+            n.planes[k][side] = child.bounds.lo[k] - self.pad;
+            n.planes[3 + k][side] = child.bounds.hi[k] + self.pad;
+        }
+        if child.children.is_some() {
+            n.child[side] = reference;
+            n.count[side] = 0;
+            return;
+        }
+        let first = out.packs.len();
+        let refs = self
+            .refs
+            .get(child.start..child.start + child.count)
+            .unwrap_or(&[]);
+        for chunk in refs.chunks(PACK) {
+            let mut pack = TriPack {
+                v: [[[f32::NAN; PACK]; 3]; 3],
+            };
+            let mut ids = [u32::MAX; PACK];
+            for (lane, &r) in chunk.iter().enumerate() {
+                let (Some(tri), Some(&id)) = (self.tris.get(r as usize), self.ids.get(r as usize))
+                else {
+                    continue;
+                };
+                for (corner, p) in tri.iter().enumerate() {
+                    for (axis, &x) in p.iter().enumerate() {
+                        pack.v[corner][axis][lane] = x;
+                    }
+                }
+                ids[lane] = id;
+            }
+            out.packs.push(pack);
+            out.ids.push(ids);
+        }
+        // A leaf holds at most `MAX_LEAF_SIZE` triangles, so its packet count fits the mask;
+        // `first` fits below `LEAF` as there are fewer packets than triangles.
+        n.child[side] = LEAF | first as u32;
+        n.count[side] = (out.packs.len() - first) as u32 & COUNT_MASK;
+    }
+
     /// A leaf over `count` triangles of the leaf order from `start`, with their box.
     fn leaf(&self, start: usize, count: usize) -> BuildNode {
         let mut bounds = Bounds::EMPTY;
@@ -399,11 +451,11 @@ impl Tree<'_> {
 /// Writes inner build node `ni` and its subtree depth-first into `out`, collapsing binary
 /// levels into nodes of up to [`WIDTH`] children (the largest-area inner child is opened
 /// first). Slots still free then (every child a leaf) are used by splitting the largest leaf
-/// of two or more triangles in two, so that its triangles are culled by their own boxes in
-/// the same node test instead of all being tested: no extra memory, fewer triangle tests.
-/// Returns the subtree's depth in flattened levels. Recursion depth is bounded by the tree
-/// depth (≤ 64).
-fn flatten(t: &Tree<'_>, ni: usize, out: &mut Vec<Node>) -> u32 {
+/// of more than one packet in two at a packet boundary, so that its packets are culled by
+/// their own boxes in the same node test instead of all being tested: no extra memory, fewer
+/// packet tests. Returns the subtree's depth in flattened levels. Recursion depth is bounded
+/// by the tree depth (≤ 64).
+fn flatten(t: &Tree<'_>, ni: usize, out: &mut Out) -> u32 {
     let nodes = t.nodes;
     let Some([l, r]) = nodes[ni].children else {
         return 0;
@@ -435,7 +487,7 @@ fn flatten(t: &Tree<'_>, ni: usize, out: &mut Vec<Node>) -> u32 {
     while k < WIDTH {
         let mut split: Option<(usize, f64)> = None;
         for (j, (c, _)) in kids[..k].iter().enumerate() {
-            if c.children.is_none() && c.count >= 2 {
+            if c.children.is_none() && c.count > PACK {
                 let a = c.bounds.half_area() * c.count as f64;
                 if split.is_none_or(|(_, best)| a > best) {
                     split = Some((j, a));
@@ -446,24 +498,28 @@ fn flatten(t: &Tree<'_>, ni: usize, out: &mut Vec<Node>) -> u32 {
             break;
         };
         let c = kids[j].0;
-        let h = c.count / 2;
+        let h = c.count.div_ceil(2 * PACK) * PACK;
         kids[j] = (t.leaf(c.start, h), None);
         kids[k] = (t.leaf(c.start + h, c.count - h), None);
         k += 1;
     }
-    let at = out.len();
-    out.push(t.empty);
+    let at = out.nodes.len();
+    out.nodes.push(t.empty);
+    let mut node = t.empty;
     let mut depth = 0;
     for (side, (c, index)) in kids[..k].iter().enumerate() {
         let reference = match (c.children, index) {
             (Some(_), Some(i)) => {
-                let r = out.len() as u32;
+                let r = out.nodes.len() as u32;
                 depth = depth.max(flatten(t, *i, out));
                 r
             }
             _ => 0,
         };
-        set_child(&mut out[at], side, c, reference, t.pad);
+        t.set_child(&mut node, side, c, reference, out);
+    }
+    if let Some(slot) = out.nodes.get_mut(at) {
+        *slot = node;
     }
     depth + 1
 }
@@ -501,8 +557,11 @@ mod tests {
         }
     }
 
-    /// The leaves cover every triangle exactly once, each leaf's box holds its triangles'
-    /// corners, and the leaf splitting leaves few slots empty.
+    /// The leaves' packets hold every triangle exactly once, bit for bit, their padding lanes
+    /// are NaN with id `u32::MAX`, each leaf's box holds its triangles' corners, and the leaf
+    /// splitting leaves few slots empty. Tolerance: none (exact).
+    // Packets and their lanes are indexed across several arrays at once.
+    #[allow(clippy::needless_range_loop)]
     #[test]
     fn leaves_partition_the_triangles_inside_their_boxes() {
         let bunny = crate::Mesh::bunny();
@@ -512,7 +571,9 @@ mod tests {
                 ..BvhOptions::DEFAULT
             };
             let bvh = Bvh::with_options(&bunny, &o);
-            let mut seen = vec![0u32; bvh.tris.len()];
+            assert_eq!(bvh.packs.len(), bvh.ids.len());
+            let mut seen = vec![0u32; bunny.triangle_count()];
+            let mut packets = vec![0u32; bvh.packs.len()];
             let (mut slots, mut empty) = (0, 0);
             for n in &bvh.nodes {
                 for i in 0..WIDTH {
@@ -523,22 +584,46 @@ mod tests {
                     let count = (n.count[i] & COUNT_MASK) as usize;
                     empty += usize::from(count == 0);
                     let start = (n.child[i] & !LEAF) as usize;
-                    let range = start..start + count;
-                    for (s, t) in seen[range.clone()].iter_mut().zip(&bvh.tris[range]) {
-                        *s += 1;
-                        let (a, b, c) = bvh.corners(t).unwrap();
-                        for v in [a, b, c] {
-                            for (k, &x) in v.iter().enumerate() {
-                                assert!(n.min[k][i] <= x && x <= n.max[k][i], "leaf {leaf}");
+                    for j in start..start + count {
+                        packets[j] += 1;
+                        let (pack, ids) = (&bvh.packs[j], &bvh.ids[j]);
+                        for lane in 0..PACK {
+                            let corner = |c: usize| [0, 1, 2].map(|k| pack.v[c][k][lane]);
+                            if ids[lane] == u32::MAX {
+                                assert!(
+                                    (0..3).all(|c| corner(c).iter().all(|x| x.is_nan())),
+                                    "leaf {leaf}: padding lane {lane} of packet {j} is not NaN"
+                                );
+                                continue;
+                            }
+                            let id = ids[lane] as usize;
+                            seen[id] += 1;
+                            for (c, &v) in bunny.triangles()[id].iter().enumerate() {
+                                let p = bunny.positions()[v as usize].to_array();
+                                assert_eq!(
+                                    p.map(f32::to_bits),
+                                    corner(c).map(f32::to_bits),
+                                    "leaf {leaf}: triangle {id} corner {c}"
+                                );
+                                for (k, &x) in p.iter().enumerate() {
+                                    assert!(
+                                        n.planes[k][i] <= x && x <= n.planes[3 + k][i],
+                                        "leaf {leaf}"
+                                    );
+                                }
                             }
                         }
                     }
                 }
             }
             assert!(seen.iter().all(|&s| s == 1), "leaf size {leaf}");
-            // (Leaves of one triangle cannot be split: then the slots stay as the SAH left them.)
             assert!(
-                leaf < 4 || empty * 10 < slots,
+                packets.iter().all(|&s| s == 1),
+                "leaf size {leaf}: packets shared"
+            );
+            // (Leaves of one packet are not split: then the slots stay as the SAH left them.)
+            assert!(
+                leaf <= PACK as u32 || empty * 8 < slots,
                 "leaf size {leaf}: {empty} of {slots} slots empty"
             );
         }

@@ -121,6 +121,14 @@ fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool 
 }
 
 pub(super) fn occluded_batch(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
+    shlight_dispatch::run(
+        #[inline(always)]
+        |_| occluded_batch_body(bvh, rays, out),
+    );
+}
+
+#[inline(always)]
+fn occluded_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -187,6 +195,14 @@ fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
 }
 
 pub(super) fn closest_hit_batch(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
+    shlight_dispatch::run(
+        #[inline(always)]
+        |_| closest_hit_batch_body(bvh, rays, out),
+    );
+}
+
+#[inline(always)]
+fn closest_hit_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -221,9 +237,7 @@ pub(super) fn closest_hit_batch(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]
             if !closest_step(bvh, lane, b) {
                 continue;
             }
-            let hit = b
-                .hit
-                .and_then(|(h, j)| bvh.ids.get(j).map(|&id| h.to_hit(id)));
+            let hit = b.hit.map(|(h, id)| h.to_hit(id));
             feed.answer(lane.index, hit);
             if refill(&mut feed, lane) {
                 *b = fresh(&lane.ray);

@@ -3,7 +3,7 @@
 //! Each query is specialised at compile time for the ray's direction octant (the signs of
 //! `1 / dir`), which picks the near and far slab of every box without a per-node branch.
 
-use super::{Bvh, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, Node, WIDTH};
+use super::{Bvh, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, Node, PACK, WIDTH};
 use crate::ray::{BOX_FAR_SLACK, Hit, Prepared, Ray, TriHit};
 
 /// Traversal stack entries. Each level of the tree leaves at most `WIDTH − 1` entries on the
@@ -39,9 +39,9 @@ pub(super) fn test_node_signs(
 ) -> (u32, [f32; WIDTH]) {
     let pick = |neg: bool, k: usize| {
         if neg {
-            (&n.max[k], &n.min[k])
+            (&n.planes[3 + k], &n.planes[k])
         } else {
-            (&n.min[k], &n.max[k])
+            (&n.planes[k], &n.planes[3 + k])
         }
     };
     let (nx, fx) = pick(neg[0], 0);
@@ -141,31 +141,35 @@ pub(super) fn occluded_prepared(bvh: &Bvh, p: &Prepared) -> bool {
 
 pub(super) fn closest_hit(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     let p = Prepared::new(ray)?;
-    let (h, j) = closest_prepared(bvh, &p)?;
-    bvh.ids.get(j).map(|&id| h.to_hit(id))
+    let (h, id) = closest_prepared(bvh, &p)?;
+    Some(h.to_hit(id))
 }
 
-/// [`closest_hit`] for a prepared (valid) ray: the hit and its leaf-order index.
-pub(super) fn closest_prepared(bvh: &Bvh, p: &Prepared) -> Option<(TriHit, usize)> {
+/// [`closest_hit`] for a prepared (valid) ray: the hit and its original triangle index.
+pub(super) fn closest_prepared(bvh: &Bvh, p: &Prepared) -> Option<(TriHit, u32)> {
     by_octant!(closest_in, bvh, p)
 }
 
-/// Whether a triangle of leaf order range `r` is hit inside the segment.
+/// Whether a triangle of the packets `r` is hit inside the segment.
 #[inline(always)]
 pub(super) fn leaf_occluded(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>) -> bool {
-    let Some(tris) = bvh.tris.get(r) else {
+    let Some(packs) = bvh.packs.get(r) else {
         return false;
     };
-    // Every triangle of the leaf without early exit: fewer unpredictable branches.
+    // Every packet of the leaf without early exit: fewer unpredictable branches.
     let mut any = false;
-    for t in tris {
-        let Some((a, b, c)) = bvh.corners(t) else {
-            continue;
-        };
-        let (h, ok) = p.intersect_flat(a, b, c);
-        any |= ok & (h.t > p.t_min) & (h.t < p.t_max);
+    for pack in packs {
+        any |= p.intersect4(&pack.v).any_in_segment(p.t_min, p.t_max);
     }
     any
+}
+
+/// [`leaf_occluded`] out of line, for the single-ray loop: inlined there, the dragon's
+/// occlusion rays ran 20 % slower (probe alternated three times, 2.0 against 2.55 M rays/s;
+/// the batch loop, measured the same way, is faster with it inlined).
+#[inline(never)]
+fn leaf_occluded_call(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>) -> bool {
+    leaf_occluded(bvh, p, r)
 }
 
 fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Prepared) -> bool {
@@ -182,7 +186,7 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Pr
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            if leaf_occluded(bvh, p, leaf_range(n.child[i % WIDTH], n.count[i % WIDTH])) {
+            if leaf_occluded_call(bvh, p, leaf_range(n.child[i % WIDTH], n.count[i % WIDTH])) {
                 return true;
             }
         }
@@ -190,7 +194,7 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Pr
         // to the next free slot, and the stack pointer only advances past the entered ones.
         let inner = hit & !leaves;
         let Some(slots) = stack.get_mut(sp..sp + WIDTH) else {
-            return leaf_occluded(bvh, p, 0..bvh.tris.len());
+            return leaf_occluded(bvh, p, 0..bvh.packs.len());
         };
         let mut k = 0;
         for i in 0..WIDTH {
@@ -206,35 +210,35 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Pr
     }
 }
 
-/// Closest hit state: the best hit so far, its leaf-order index and original id.
+/// Closest hit state: the best `t` so far, and the best hit with its original triangle
+/// index.
 pub(super) struct Best {
     pub t: f32,
     pub id: u32,
-    pub hit: Option<(TriHit, usize)>,
+    pub hit: Option<(TriHit, u32)>,
 }
 
 impl Best {
-    /// Tests the triangles of leaf-order range `r`, keeping the smallest `t` (ties: lowest
+    /// Tests the triangles of the packets `r`, keeping the smallest `t` (ties: lowest
     /// original index).
     #[inline(always)]
     pub(super) fn leaf(&mut self, bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>) {
-        let Some(tris) = bvh.tris.get(r.clone()) else {
+        let (Some(packs), Some(ids)) = (bvh.packs.get(r.clone()), bvh.ids.get(r)) else {
             return;
         };
-        for (j, t) in tris.iter().enumerate() {
-            let Some((a, b, c)) = bvh.corners(t) else {
-                continue;
-            };
-            let (h, ok) = p.intersect_flat(a, b, c);
-            if !(ok & (h.t > p.t_min) & (h.t <= self.t)) {
-                continue;
-            }
-            // The original index is needed only to break an exact tie (and to remember it).
-            let id = bvh.ids.get(r.start + j).copied().unwrap_or(u32::MAX);
-            if h.t < self.t || id < self.id {
-                self.t = h.t;
-                self.id = id;
-                self.hit = Some((h, r.start + j));
+        for (pack, ids) in packs.iter().zip(ids) {
+            let h = p.intersect4(&pack.v);
+            let mut m = h.in_segment_closed(p.t_min, self.t);
+            while m != 0 {
+                let i = m.trailing_zeros() as usize % PACK;
+                m &= m - 1;
+                let (l, id) = (h.lane(i), ids[i]);
+                // A later lane may beat an earlier one of the same packet: `self.t` moves.
+                if l.t < self.t || (l.t == self.t && id < self.id) {
+                    self.t = l.t;
+                    self.id = id;
+                    self.hit = Some((l, id));
+                }
             }
         }
     }
@@ -265,7 +269,7 @@ impl Best {
 fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
     bvh: &Bvh,
     p: &Prepared,
-) -> Option<(TriHit, usize)> {
+) -> Option<(TriHit, u32)> {
     // `id: 0` never wins a tie before the first hit, and `t < t_max` keeps the end open.
     let mut best = Best {
         t: p.t_max,
@@ -294,7 +298,7 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
                 id: 0,
                 hit: None,
             };
-            all.leaf(bvh, p, 0..bvh.tris.len());
+            all.leaf(bvh, p, 0..bvh.packs.len());
             return all.hit;
         };
         let mut k = 0;
