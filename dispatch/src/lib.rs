@@ -13,7 +13,7 @@
 //!
 //! The closure gets an [`Isa`]: a token that is a constant in each copy, so that what it
 //! chooses costs nothing after inlining. It offers the few instructions the compiler does not
-//! produce by itself from `wide`-style bit operations ([`Isa::blendv`]).
+//! produce by itself from `wide`-style bit operations ([`Isa::blendv`], [`Isa::compact`]).
 //!
 //! ## What it changes, and what it does not
 //! Only instruction selection: the AVX2 copy may use VEX encodings, 256-bit registers and the
@@ -46,13 +46,14 @@
 //! Besides, [`prefetch`]: a cache hint for loads coming up (`prefetcht0`, on both paths).
 //!
 //! ## Safety
-//! Four small `unsafe` blocks (and one in its tests, behind the same check): [`run`] calls
+//! Six small `unsafe` blocks (and one in its tests, behind the same check): [`run`] calls
 //! the `#[target_feature(enable = "avx,avx2")]` trampoline, which is sound exactly when the
-//! CPU has those features — checked right before the call, every call; [`Isa::blendv`] calls
-//! its AVX helper only through an [`Isa`] that says AVX2, which only that trampoline makes
-//! (its field is private), and the helper reinterprets `[f32; 4]` as `__m128` and back (16
-//! bytes of plain data either way); [`prefetch`] issues `prefetcht0`, part of every
-//! `x86_64`, which reads no value and cannot fault. Everything else is safe code.
+//! CPU has those features — checked right before the call, every call; [`Isa::blendv`] and
+//! [`Isa::compact`] call their AVX helpers only through an [`Isa`] that says AVX2, which only
+//! that trampoline makes (its field is private), and the helpers reinterpret `[f32; 4]` or
+//! `[u32; 4]` as `__m128` / `__m128i` and back (16 bytes of plain data either way);
+//! [`prefetch`] issues `prefetcht0`, part of every `x86_64`, which reads no value and cannot
+//! fault. Everything else is safe code.
 #![no_std]
 
 #[cfg(feature = "std")]
@@ -143,6 +144,67 @@ impl Isa {
         }
         let _ = (mask, t, f);
         None
+    }
+}
+
+impl Isa {
+    /// The entries of `v` whose bit is set in `mask` (bit `i` for `v[i]`; bits past 3 are
+    /// ignored), moved to the front in their order, followed by the others in theirs: e.g.
+    /// mask `0b1010` gives `[v[1], v[3], v[0], v[2]]`. One `vpermilps` with a control from a
+    /// 16-entry table on the AVX2 copy; four table-indexed loads on the baseline one. The same
+    /// result on both.
+    #[inline(always)]
+    #[must_use]
+    pub fn compact(self, mask: u32, v: [u32; 4]) -> [u32; 4] {
+        let order = &COMPACT[(mask & 15) as usize];
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.avx2 {
+            // SAFETY: an `Isa` with `avx2` set is made only by `run` after
+            // `is_x86_feature_detected!` found AVX (`vpermilps`).
+            #[allow(unsafe_code)]
+            return unsafe { compact_avx(v, order) };
+        }
+        let at = |j: usize| v[(order[j] & 3) as usize];
+        [at(0), at(1), at(2), at(3)]
+    }
+}
+
+/// Row `m`: the lanes whose bit is set in `m`, in order, then the others (see
+/// [`Isa::compact`]).
+const COMPACT: [[u32; 4]; 16] = {
+    let mut t = [[0u32; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut k = 0;
+        let mut pass = 0;
+        while pass < 2 {
+            let mut i = 0;
+            while i < 4 {
+                if ((m >> i) & 1 == 1) == (pass == 0) {
+                    t[m][k] = i as u32;
+                    k += 1;
+                }
+                i += 1;
+            }
+            pass += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx")]
+#[inline]
+fn compact_avx(v: [u32; 4], order: &[u32; 4]) -> [u32; 4] {
+    use core::arch::x86_64::{__m128, __m128i, _mm_permutevar_ps};
+    // SAFETY: `[u32; 4]`, `__m128` and `__m128i` are all 16 bytes of plain data, any bit
+    // pattern valid.
+    #[allow(unsafe_code)]
+    unsafe {
+        let x = core::mem::transmute::<[u32; 4], __m128>(v);
+        let c = core::mem::transmute::<[u32; 4], __m128i>(*order);
+        core::mem::transmute::<__m128, [u32; 4]>(_mm_permutevar_ps(x, c))
     }
 }
 
@@ -255,19 +317,50 @@ mod tests {
         assert!(big.iter().all(|&b| b == 7));
     }
 
+    /// `f` run straight through the AVX2 trampoline, `None` when the CPU lacks AVX2 (`run`
+    /// may be forced to the baseline by another test meanwhile).
+    fn on_avx2<R>(f: impl FnOnce(Isa) -> R) -> Option<R> {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if avx2_available() {
+            // SAFETY: the CPU has AVX and AVX2 (checked just above).
+            #[allow(unsafe_code)]
+            return Some(unsafe { avx2(f) });
+        }
+        let _ = f;
+        None
+    }
+
     #[test]
     fn blendv_picks_by_the_sign_bit_like_a_bit_select() {
         let m = [f32::from_bits(u32::MAX), 0.0, f32::from_bits(u32::MAX), 0.0];
         let (t, f) = ([1.0, 2.0, 3.0, 4.0], [-1.0, -2.0, -3.0, -4.0]);
         assert_eq!(Isa::BASELINE.blendv(m, t, f), None);
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if avx2_available() {
-            // Straight through the AVX2 trampoline (`run` may be forced to the baseline by
-            // the other test meanwhile).
-            // SAFETY: the CPU has AVX and AVX2 (checked just above).
-            #[allow(unsafe_code)]
-            let got = unsafe { avx2(|isa| isa.blendv(m, t, f)) };
+        if let Some(got) = on_avx2(|isa| isa.blendv(m, t, f)) {
             assert_eq!(got, Some([1.0, -2.0, 3.0, -4.0]));
         }
+    }
+
+    /// Every mask (and bits past the fourth ignored), on both paths, against the definition:
+    /// the selected entries in order, then the others in order.
+    #[test]
+    fn compact_moves_the_selected_entries_to_the_front() {
+        let v = [10, 11, 12, 13];
+        for mask in 0..64u32 {
+            let mut want = [0u32; 4];
+            let mut k = 0;
+            for selected in [true, false] {
+                for (i, &x) in v.iter().enumerate() {
+                    if (mask >> i & 1 == 1) == selected {
+                        want[k] = x;
+                        k += 1;
+                    }
+                }
+            }
+            assert_eq!(Isa::BASELINE.compact(mask, v), want, "mask {mask:#b}");
+            if let Some(got) = on_avx2(|isa| isa.compact(mask, v)) {
+                assert_eq!(got, want, "mask {mask:#b}, AVX2");
+            }
+        }
+        assert_eq!(Isa::BASELINE.compact(0b1010, v), [11, 13, 10, 12]);
     }
 }

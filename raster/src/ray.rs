@@ -96,7 +96,7 @@ impl Ray {
     /// assert!(!Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::X).is_valid());
     /// assert!(!Ray::segment(Vec3::ZERO, Vec3::X, 1.0, 1.0).is_valid());
     /// ```
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn is_valid(&self) -> bool {
         let d = self.dir;
@@ -248,8 +248,10 @@ pub(crate) struct Prepared {
 }
 
 impl Prepared {
-    /// `None` for an invalid ray.
-    #[inline]
+    /// `None` for an invalid ray. Always inlined: it runs once per ray, also inside the
+    /// AVX2 copy of the batch traversal (`shlight_dispatch`), where a call would run the
+    /// baseline code.
+    #[inline(always)]
     pub fn new(ray: &Ray) -> Option<Self> {
         if !ray.is_valid() {
             return None;

@@ -15,6 +15,7 @@ use super::traverse::{
 };
 use super::{Bvh, WIDTH};
 use crate::ray::{Hit, Prepared, Ray};
+use shlight_dispatch::Isa;
 
 /// Rays in flight per batch.
 const LANES: usize = 8;
@@ -59,6 +60,7 @@ struct Feed<'a, T> {
 
 impl<T: Copy> Feed<'_, T> {
     /// The next valid ray and its index.
+    #[inline(always)]
     fn next(&mut self) -> Option<(Prepared, usize)> {
         while let Some(ray) = self.rays.get(self.next) {
             let i = self.next;
@@ -105,6 +107,7 @@ fn fill<T: Copy, E: Copy>(
 }
 
 /// Puts the next ray of the feed into `lane`; `false` when the feed is empty.
+#[inline(always)]
 fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool {
     match feed.next() {
         Some((ray, index)) => {
@@ -123,12 +126,12 @@ fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool 
 pub(super) fn occluded_batch(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     shlight_dispatch::run(
         #[inline(always)]
-        |_| occluded_batch_body(bvh, rays, out),
+        |isa| occluded_batch_body(isa, bvh, rays, out),
     );
 }
 
 #[inline(always)]
-fn occluded_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
+fn occluded_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -144,7 +147,7 @@ fn occluded_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
             let Some(lane) = slot else {
                 continue;
             };
-            let Some(answer) = occluded_step(bvh, lane) else {
+            let Some(answer) = occluded_step(isa, bvh, lane) else {
                 continue;
             };
             feed.answer(lane.index, answer);
@@ -158,7 +161,7 @@ fn occluded_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
 
 /// Advances a lane by one node; `Some(occluded)` once its ray is answered.
 #[inline(always)]
-fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
+fn occluded_step(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     let p = &lane.ray;
     let n = bvh.nodes.get(lane.cur as usize)?;
     let (hit, _) = test_node_signs(n, p, lane.neg, p.t_min, p.t_max);
@@ -178,12 +181,10 @@ fn occluded_step(bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     let Some(slots) = lane.stack.get_mut(sp..sp + WIDTH) else {
         return Some(occluded_prepared(bvh, p));
     };
-    let mut k = 0;
-    for i in 0..WIDTH {
-        slots[k % WIDTH] = n.child[i];
-        k += ((inner >> i) & 1) as usize;
-    }
-    let sp = sp + k;
+    // The entered children to the front, written in one go; the stack pointer advances
+    // past them only (popcounts of 0..16, a nibble each).
+    slots.copy_from_slice(&isa.compact(inner, n.child));
+    let sp = sp + ((0x4332_3221_3221_2110u64 >> (4 * (inner & 15))) & 15) as usize;
     if sp == 0 {
         return Some(false);
     }
