@@ -32,8 +32,8 @@
 //!   different rays overlap, by a copy compiled for AVX2 where the processor has it
 //!   (`shlight_dispatch`; the same operations, so the same bits); the answers are those of
 //!   the single-ray queries, bit for bit. On a tree much larger than the processor's L2 cache
-//!   (the 200k-triangle dragon: 10.5 MiB) this measured about 1.7× faster for occlusion and
-//!   1.45× for closest hit (BENCHMARKS.md); prefer it whenever several rays are at hand
+//!   (the 200k-triangle dragon: 10.5 MiB) this measured about 1.8× faster for occlusion and
+//!   1.3–1.5× for closest hit (BENCHMARKS.md); prefer it whenever several rays are at hand
 //!   (e.g. all the rays of one vertex).
 //! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
 //!   for a segment starting behind its origin (`t_min < 0`), by `4γ(3)·|t_min|` more, since
