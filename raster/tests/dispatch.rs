@@ -8,18 +8,31 @@
 mod scenes;
 
 use scenes::{SHADINGS, du_transfer, light};
-use shlight_dispatch::{Path, force_baseline, path};
-use std::sync::Mutex;
-
-/// Held by each test while it switches the process-wide path (the tests run concurrently).
-static PATH: Mutex<()> = Mutex::new(());
 use shlight_core::sampling::{Pcg32, uniform_sphere};
+use shlight_dispatch::{Path, force_baseline, path};
 use shlight_raster::bvh::Bvh;
 use shlight_raster::raster::Cull;
 use shlight_raster::ray::{Hit, RayCaster, spawn_ray};
 use shlight_raster::render::{Background, RenderOptions, Renderer, Scene, SceneTransfer, ToneMap};
 use shlight_raster::transfer::Transfer;
 use shlight_raster::{Mesh, Vec3};
+use std::sync::{Mutex, MutexGuard};
+
+/// Held by each test while it switches the process-wide path (the tests run concurrently).
+static PATH: Mutex<()> = Mutex::new(());
+
+/// The right to switch the path for the test's duration, or `None` (said on stderr) when
+/// this CPU has only the baseline path, with nothing to compare.
+fn both_paths() -> Option<MutexGuard<'static, ()>> {
+    if !shlight_dispatch::avx2_available() {
+        eprintln!("this CPU has no AVX2: only the baseline path exists here, nothing to compare");
+        return None;
+    }
+    Some(
+        PATH.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner),
+    )
+}
 
 /// The fused frame, and the phased one, with the linear image of each.
 fn frames(scene: &Scene<'_>, o: RenderOptions) -> (Vec<u8>, Vec<u8>, Vec<[u32; 3]>) {
@@ -37,13 +50,9 @@ fn frames(scene: &Scene<'_>, o: RenderOptions) -> (Vec<u8>, Vec<u8>, Vec<[u32; 3
 
 #[test]
 fn baseline_and_avx2_paths_render_the_same_bits() {
-    let _path = PATH
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    if !shlight_dispatch::avx2_available() {
-        eprintln!("this CPU has no AVX2: only the baseline path exists here, nothing to compare");
+    let Some(_path) = both_paths() else {
         return;
-    }
+    };
     let l = light();
     let meshes = [Mesh::bunny(), scenes::uv_sphere(24, 48)];
     let mut compared = 0usize;
@@ -95,13 +104,9 @@ fn baseline_and_avx2_paths_render_the_same_bits() {
 /// the single-ray answers: all the same, bit for bit (`t`, barycentrics, triangle).
 #[test]
 fn baseline_and_avx2_batches_give_the_same_hits() {
-    let _path = PATH
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    if !shlight_dispatch::avx2_available() {
-        eprintln!("this CPU has no AVX2: only the baseline path exists here, nothing to compare");
+    let Some(_path) = both_paths() else {
         return;
-    }
+    };
     let mesh = Mesh::bunny();
     let bvh = Bvh::new(&mesh);
     let mut r = Pcg32::from_seed(7);
