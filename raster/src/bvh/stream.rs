@@ -21,7 +21,7 @@ use shlight_dispatch::Isa;
 const LANES: usize = 8;
 
 /// Stack entries per lane: enough for trees of depth 16 (the 200k-triangle dragon's has depth
-/// 11); a lane that would overflow finishes its ray with the single-ray traversal (the same
+/// 10); a lane that would overflow finishes its ray with the single-ray traversal (the same
 /// answer).
 const LANE_STACK: usize = 16 * (WIDTH - 1) + WIDTH;
 

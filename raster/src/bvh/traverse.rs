@@ -8,7 +8,7 @@ use crate::ray::{BOX_FAR_SLACK, Hit, Prepared, Ray, TriHit};
 
 /// Traversal stack entries. Each level of the tree leaves at most `WIDTH − 1` entries on the
 /// stack, so a tree of depth 32 or less never fills it (real meshes are far shallower: the
-/// 200k-triangle dragon's tree has depth 12); should it fill, the query falls back to testing
+/// 200k-triangle dragon's tree has depth 10); should it fill, the query falls back to testing
 /// every triangle (the same answer, slower) instead of failing.
 const STACK: usize = 32 * (WIDTH - 1) + 1;
 
