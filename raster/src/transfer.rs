@@ -48,7 +48,7 @@
 //! bunny's do at 256 samples (1.4 entries a hit), about 70 MB. Storing wins by far.
 //!
 //! ## Running it
-//! [`precompute`] (no `std` needed, single-threaded without the `parallel` feature) traces
+//! [`precompute()`] (no `std` needed, single-threaded without the `parallel` feature) traces
 //! against any [`RayCaster`](crate::ray::RayCaster) that is `Sync`, in parallel over chunks of
 //! vertices with `parallel` (rayon's current pool), with a progress callback and cancellation
 //! in [`Control`]. With `std`, [`precompute_to_file`] also checkpoints every completed chunk
