@@ -145,9 +145,7 @@ impl Isa {
         let _ = (mask, t, f);
         None
     }
-}
 
-impl Isa {
     /// The entries of `v` whose bit is set in `mask` (bit `i` for `v[i]`; bits past 3 are
     /// ignored), moved to the front in their order, followed by the others in theirs: e.g.
     /// mask `0b1010` gives `[v[1], v[3], v[0], v[2]]`. One `vpermilps` with a control from a
