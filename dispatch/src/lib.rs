@@ -13,7 +13,8 @@
 //!
 //! The closure gets an [`Isa`]: a token that is a constant in each copy, so that what it
 //! chooses costs nothing after inlining. It offers the few instructions the compiler does not
-//! produce by itself from `wide`-style bit operations ([`Isa::blendv`], [`Isa::compact`]).
+//! produce by itself from `wide`-style bit operations ([`Isa::blendv`], [`Isa::compact8`],
+//! [`Isa::sign_mask8`]).
 //!
 //! ## What it changes, and what it does not
 //! Only instruction selection: the AVX2 copy may use VEX encodings, 256-bit registers and the
@@ -46,14 +47,14 @@
 //! Besides, [`prefetch`]: a cache hint for loads coming up (`prefetcht0`, on both paths).
 //!
 //! ## Safety
-//! Six small `unsafe` blocks (and one in its tests, behind the same check): [`run`] calls
+//! Eight small `unsafe` blocks (and one in its tests, behind the same check): [`run`] calls
 //! the `#[target_feature(enable = "avx,avx2")]` trampoline, which is sound exactly when the
-//! CPU has those features — checked right before the call, every call; [`Isa::blendv`] and
-//! [`Isa::compact`] call their AVX helpers only through an [`Isa`] that says AVX2, which only
-//! that trampoline makes (its field is private), and the helpers reinterpret `[f32; 4]` or
-//! `[u32; 4]` as `__m128` / `__m128i` and back (16 bytes of plain data either way);
-//! [`prefetch`] issues `prefetcht0`, part of every `x86_64`, which reads no value and cannot
-//! fault. Everything else is safe code.
+//! CPU has those features — checked right before the call, every call; [`Isa::blendv`],
+//! [`Isa::compact8`] and [`Isa::sign_mask8`] call their AVX helpers only through an [`Isa`]
+//! that says AVX2, which only that trampoline makes (its field is private), and the three
+//! helpers reinterpret `[f32; 4]`, `[u32; 8]` as `__m128`, `__m256i` / `__m256` and back (16
+//! or 32 bytes of plain data either way); [`prefetch`] issues `prefetcht0`, part of every
+//! `x86_64`, which reads no value and cannot fault. Everything else is safe code.
 #![no_std]
 
 #[cfg(feature = "std")]
@@ -146,43 +147,79 @@ impl Isa {
         None
     }
 
-    /// The entries of `v` whose bit is set in `mask` (bit `i` for `v[i]`; bits past 3 are
-    /// ignored), moved to the front in their order, followed by the others in theirs: e.g.
-    /// mask `0b1010` gives `[v[1], v[3], v[0], v[2]]`. One `vpermilps` with a control from a
-    /// 16-entry table on the AVX2 copy; four table-indexed loads on the baseline one. The same
-    /// result on both.
+    /// The entries of `v` whose bit is set in `mask` (bit `i` for `v[i]`; bits past 7 are
+    /// ignored), moved to the front in their order, followed by the others in theirs, and
+    /// how many were selected: e.g. mask `0b1010` gives `[v[1], v[3], v[0], v[2], v[4], …]`
+    /// and 2. One `vpermd` with a control from a 256-entry table (`vpmovzxbd`) on the AVX2
+    /// copy; eight table-indexed loads on the baseline one. The same result on both.
     #[inline(always)]
     #[must_use]
-    pub fn compact(self, mask: u32, v: [u32; 4]) -> [u32; 4] {
-        let order = &COMPACT[(mask & 15) as usize];
+    pub fn compact8(self, mask: u32, v: [u32; 8]) -> ([u32; 8], usize) {
+        let row = &COMPACT8[(mask & 0xFF) as usize];
+        let count = usize::from(row.count);
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         if self.avx2 {
             // SAFETY: an `Isa` with `avx2` set is made only by `run` after
-            // `is_x86_feature_detected!` found AVX (`vpermilps`).
+            // `is_x86_feature_detected!` found AVX2 (`vpermd`, `vpmovzxbd`).
             #[allow(unsafe_code)]
-            return unsafe { compact_avx(v, order) };
+            return (unsafe { compact8_avx2(v, row.order) }, count);
         }
-        let at = |j: usize| v[(order[j] & 3) as usize];
-        [at(0), at(1), at(2), at(3)]
+        (
+            core::array::from_fn(|j| v[usize::from(row.order[j] & 7)]),
+            count,
+        )
+    }
+
+    /// Bit `i` set when lane `i` of `v` has its sign bit (bit 31) set: one `vmovmskps` on
+    /// the AVX2 copy, shifts and ors on the baseline one. E.g. the lanes of a comparison
+    /// mask (all ones or all zeros) to a bit mask.
+    #[inline(always)]
+    #[must_use]
+    pub fn sign_mask8(self, v: [u32; 8]) -> u32 {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.avx2 {
+            // SAFETY: as for `compact8` (AVX's `vmovmskps`).
+            #[allow(unsafe_code)]
+            return unsafe { sign_mask8_avx(v) };
+        }
+        let mut m = 0;
+        for (i, x) in v.iter().enumerate() {
+            m |= (x >> 31) << i;
+        }
+        m
     }
 }
 
+/// A row of [`COMPACT8`]: lane order and how many lanes are selected.
+struct Compact {
+    order: [u8; 8],
+    count: u8,
+}
+
 /// Row `m`: the lanes whose bit is set in `m`, in order, then the others (see
-/// [`Isa::compact`]).
-const COMPACT: [[u32; 4]; 16] = {
-    let mut t = [[0u32; 4]; 16];
+/// [`Isa::compact8`]), and their number.
+const COMPACT8: [Compact; 256] = {
+    let mut t = [const {
+        Compact {
+            order: [0; 8],
+            count: 0,
+        }
+    }; 256];
     let mut m = 0;
-    while m < 16 {
+    while m < 256 {
         let mut k = 0;
         let mut pass = 0;
         while pass < 2 {
             let mut i = 0;
-            while i < 4 {
+            while i < 8 {
                 if ((m >> i) & 1 == 1) == (pass == 0) {
-                    t[m][k] = i as u32;
+                    t[m].order[k] = i as u8;
                     k += 1;
                 }
                 i += 1;
+            }
+            if pass == 0 {
+                t[m].count = k as u8;
             }
             pass += 1;
         }
@@ -192,18 +229,30 @@ const COMPACT: [[u32; 4]; 16] = {
 };
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,avx2")]
 #[inline]
-fn compact_avx(v: [u32; 4], order: &[u32; 4]) -> [u32; 4] {
-    use core::arch::x86_64::{__m128, __m128i, _mm_permutevar_ps};
-    // SAFETY: `[u32; 4]`, `__m128` and `__m128i` are all 16 bytes of plain data, any bit
-    // pattern valid.
+fn compact8_avx2(v: [u32; 8], order: [u8; 8]) -> [u32; 8] {
+    use core::arch::x86_64::{
+        __m256i, _mm_cvtsi64_si128, _mm256_cvtepu8_epi32, _mm256_permutevar8x32_epi32,
+    };
+    let control = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(i64::from_le_bytes(order)));
+    // SAFETY: `[u32; 8]` and `__m256i` are both 32 bytes of plain data, any bit pattern valid.
     #[allow(unsafe_code)]
     unsafe {
-        let x = core::mem::transmute::<[u32; 4], __m128>(v);
-        let c = core::mem::transmute::<[u32; 4], __m128i>(*order);
-        core::mem::transmute::<__m128, [u32; 4]>(_mm_permutevar_ps(x, c))
+        let x = core::mem::transmute::<[u32; 8], __m256i>(v);
+        core::mem::transmute::<__m256i, [u32; 8]>(_mm256_permutevar8x32_epi32(x, control))
     }
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx")]
+#[inline]
+fn sign_mask8_avx(v: [u32; 8]) -> u32 {
+    use core::arch::x86_64::{__m256, _mm256_movemask_ps};
+    // SAFETY: `[u32; 8]` and `__m256` are both 32 bytes of plain data, any bit pattern valid.
+    #[allow(unsafe_code)]
+    let x = unsafe { core::mem::transmute::<[u32; 8], __m256>(v) };
+    _mm256_movemask_ps(x).cast_unsigned()
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
@@ -338,13 +387,13 @@ mod tests {
         }
     }
 
-    /// Every mask (and bits past the fourth ignored), on both paths, against the definition:
-    /// the selected entries in order, then the others in order.
+    /// Every mask (and bits past the eighth ignored), on both paths, against the definition:
+    /// the selected entries in order, then the others in order, and their count.
     #[test]
-    fn compact_moves_the_selected_entries_to_the_front() {
-        let v = [10, 11, 12, 13];
-        for mask in 0..64u32 {
-            let mut want = [0u32; 4];
+    fn compact8_moves_the_selected_entries_to_the_front() {
+        let v = [10, 11, 12, 13, 14, 15, 16, 17];
+        for mask in 0..1024u32 {
+            let mut want = [0u32; 8];
             let mut k = 0;
             for selected in [true, false] {
                 for (i, &x) in v.iter().enumerate() {
@@ -354,11 +403,36 @@ mod tests {
                     }
                 }
             }
-            assert_eq!(Isa::BASELINE.compact(mask, v), want, "mask {mask:#b}");
-            if let Some(got) = on_avx2(|isa| isa.compact(mask, v)) {
-                assert_eq!(got, want, "mask {mask:#b}, AVX2");
+            let count = (mask & 0xFF).count_ones() as usize;
+            assert_eq!(
+                Isa::BASELINE.compact8(mask, v),
+                (want, count),
+                "mask {mask:#b}"
+            );
+            if let Some(got) = on_avx2(|isa| isa.compact8(mask, v)) {
+                assert_eq!(got, (want, count), "mask {mask:#b}, AVX2");
             }
         }
-        assert_eq!(Isa::BASELINE.compact(0b1010, v), [11, 13, 10, 12]);
+        let (front, n) = Isa::BASELINE.compact8(0b1010, v);
+        assert_eq!((&front[..3], n), (&[11, 13, 10][..], 2));
+    }
+
+    /// Every single-bit and a spread of mixed lanes, on both paths.
+    #[test]
+    fn sign_mask8_collects_the_sign_bits() {
+        for bits in (0..256u32).chain([0x1234, 0xFFFF_FF00]) {
+            let v: [u32; 8] = core::array::from_fn(|i| {
+                let low = 0x7FFF_FFFF ^ (bits.wrapping_mul(2_654_435_761) >> i);
+                if bits >> i & 1 == 1 {
+                    low | 1 << 31
+                } else {
+                    low & !(1 << 31)
+                }
+            });
+            assert_eq!(Isa::BASELINE.sign_mask8(v), bits & 0xFF, "{bits:#x}");
+            if let Some(got) = on_avx2(|isa| isa.sign_mask8(v)) {
+                assert_eq!(got, bits & 0xFF, "{bits:#x}, AVX2");
+            }
+        }
     }
 }

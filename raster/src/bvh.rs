@@ -2,18 +2,19 @@
 //!
 //! [`Bvh`] is built top-down as a binary tree with the **binned surface area heuristic** (SAH;
 //! 16 bins per axis over the triangle box centres, all three axes tried), then collapsed into
-//! a 4-wide tree (each node takes the largest-area grandchildren until it has four children;
-//! a node whose children are all leaves gives its free slots to halves of its largest leaves
-//! of more than one packet, split at a packet boundary, whose halves are then culled by their
-//! own boxes) and flattened depth-first into one array of 128-byte nodes that hold their
-//! children's boxes in structure-of-arrays form, so one node fetch decides which of four
-//! children a ray enters with four-lane arithmetic. A leaf's triangles are stored inline, in
+//! an **8-wide** tree (each node takes the largest-area grandchildren until it has eight
+//! children; a node whose children are all leaves gives its free slots to halves of its
+//! largest leaves of more than one packet, split at a packet boundary, whose halves are then
+//! culled by their own boxes) and flattened depth-first into one array of 256-byte nodes that
+//! hold their children's boxes in structure-of-arrays form, so one node fetch decides which of
+//! eight children a ray enters with eight-lane arithmetic (one pass of 256-bit AVX2
+//! instructions; two of SSE2 on the baseline). A leaf's triangles are stored inline, in
 //! **packets of four** whose corners are laid out in structure-of-arrays form (144 bytes per
 //! packet, NaN padding, no index indirection), and a ray tests a whole packet at once with
 //! four-lane arithmetic; the SAH counts a leaf's cost in packets, so leaves fill up to four
 //! triangles (or eight: two packets) where that pays. The 200k-triangle dragon's tree has
-//! 18,396 nodes and about 54,000 packets holding 3.75 triangles each (10.5 MiB in all, ids
-//! included).
+//! 12,152 nodes (depth 7) and about 54,000 packets holding 3.75 triangles each (11.2 MiB in
+//! all, ids included).
 //!
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
 //!   input gives the same tree, bit for bit, on every run and platform.
@@ -25,15 +26,18 @@
 //!   use the watertight triangle test of [`crate::ray`], so they give the same answers as
 //!   [`BruteForce`](crate::ray::BruteForce): the same occlusion, the same closest `t` and
 //!   triangle (ties at exactly equal `t` go to the lower triangle index), up to the one
-//!   exception under *Robust boxes* below (checked by the `rays` fuzz target, `fuzz/`). Single-ray queries
-//!   are specialised per direction octant at compile time.
+//!   exception under *Robust boxes* below (checked by the `rays` fuzz target, `fuzz/`).
+//!   Single-ray queries are specialised per direction octant at compile time and run through
+//!   a copy compiled for AVX2 where the processor has it (`shlight_dispatch`; the same
+//!   operations, so the same bits).
 //! - **Batches** ([`RayCaster::occluded_batch`], [`RayCaster::closest_hit_batch`]): the rays
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
-//!   different rays overlap, by a copy compiled for AVX2 where the processor has it
-//!   (`shlight_dispatch`; the same operations, so the same bits); the answers are those of
-//!   the single-ray queries, bit for bit. On a tree much larger than the processor's L2 cache
-//!   (the 200k-triangle dragon: 10.5 MiB) this measured about 1.8× faster for occlusion and
-//!   1.3–1.5× for closest hit (BENCHMARKS.md); prefer it whenever several rays are at hand
+//!   different rays overlap, by the AVX2 copy where there is one; on a tree of 6 MiB or more
+//!   an occlusion ray's entered leaves are only asked for (prefetched) when it meets them and
+//!   tested at its next turn. The answers are those of the single-ray queries, bit for bit. On
+//!   a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 11.2 MiB)
+//!   this measured 1.67× the single-ray rate for occlusion and 1.31× for closest hit
+//!   (BENCHMARKS.md); prefer it whenever several rays are at hand
 //!   (e.g. all the rays of one vertex).
 //! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
 //!   for a segment starting behind its origin (`t_min < 0`), by `4γ(3)·|t_min|` more, since
@@ -119,22 +123,19 @@ pub const MAX_TRIANGLES: usize = (1 << 31) - 1;
 /// ([`TriPack`]) and the node's `count` the number of packets.
 pub(crate) const LEAF: u32 = 1 << 31;
 
-/// Children per flattened node.
-pub(crate) const WIDTH: usize = 4;
+/// Children per flattened node: eight, the lanes of [`shlight_dispatch::Isa::sign_mask8`] and
+/// [`shlight_dispatch::Isa::compact8`], which the node test and the batch push use.
+pub(crate) const WIDTH: usize = 8;
 
-/// The low bits of a node's `count` entries hold the child's packet count.
+/// The low byte of a node's `count` entries holds the child's packet count.
 pub(crate) const COUNT_MASK: u32 = 0xFF;
 
-/// Bits `24..28` of a node's `count[0]` hold its leaf mask: bit `i` set when child `i` is a
-/// leaf (or an empty slot).
-pub(crate) const LEAF_MASK_SHIFT: u32 = 24;
-
-/// A flattened inner node of [`WIDTH`] children: their boxes (`[plane][child]`), and per child
-/// a reference (inner-node index, or [`LEAF`] | first packet) and a packet count (low
-/// byte of `count`; 0 for an inner child). Bits 8–15 and 16–23 of `count[k]` hold the visiting
-/// order for direction octants `2k` and `2k + 1` (four 2-bit child indices, nearest first);
-/// bits 24–27 of `count[0]` the leaf mask ([`LEAF_MASK_SHIFT`]).
-/// Unused slots are empty leaves with an inverted box, which no ray enters.
+/// A flattened inner node of [`WIDTH`] children (256 bytes): their boxes (`[plane][child]`),
+/// and per child a reference (inner-node index, or [`LEAF`] | first packet; the leaf mask is
+/// the references' top bits) and a packet count (low byte of `count`; 0 for an inner child).
+/// Bits 8–31 of `count[o]` hold the visiting order for direction octant `o` (eight 3-bit
+/// child indices, nearest first). Unused slots are empty leaves with an inverted box, which
+/// no ray enters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub(crate) struct Node {
@@ -224,7 +225,7 @@ impl Bvh {
         self.triangles
     }
 
-    /// Number of inner nodes (each 128 bytes; the leaves' triangle packets come on top, see
+    /// Number of inner nodes (each 256 bytes; the leaves' triangle packets come on top, see
     /// [`Bvh::memory_bytes`]).
     #[must_use]
     pub fn node_count(&self) -> usize {
@@ -275,8 +276,9 @@ impl RayCaster for Bvh {
         traverse::closest_hit(self, ray)
     }
 
-    /// Traces the rays 8 at a time, interleaved (see the [module docs](self)); the same
-    /// answers as [`Bvh::occluded`](RayCaster::occluded) ray by ray.
+    /// Traces the rays 8 at a time, interleaved, deferring leaf tests on large trees (see the
+    /// [module docs](self)); the same answers as [`Bvh::occluded`](RayCaster::occluded) ray by
+    /// ray.
     fn occluded_batch(&self, rays: &[Ray], out: &mut [bool]) {
         stream::occluded_batch(self, rays, out);
     }
@@ -289,6 +291,17 @@ impl RayCaster for Bvh {
 }
 
 impl Bvh {
+    /// Asks for the triangle packets `r` ahead of reading them (a cache hint: nothing for a
+    /// range out of bounds).
+    #[inline(always)]
+    pub(crate) fn prefetch_packs(&self, r: core::ops::Range<usize>) {
+        if let Some(ps) = self.packs.get(r) {
+            for p in ps {
+                shlight_dispatch::prefetch(p);
+            }
+        }
+    }
+
     /// Asks for node `i` ahead of reading it (a cache hint: nothing for an index out of range).
     #[inline(always)]
     pub(crate) fn prefetch_node(&self, i: u32) {

@@ -6,9 +6,9 @@
 //!   normals, welding, a content hash), a PLY parser over bytes ([`ply`]), the embedded
 //!   Stanford bunny ([`Mesh::bunny`]), and with `std` file loading ([`load`]: OBJ, PLY, gzip);
 //! - ray casting ([`ray`]: the [`RayCaster`] interface, a watertight brute-force reference;
-//!   [`bvh`]: a binned-SAH 4-wide BVH, leaf triangles in packets of four tested at once, with
-//!   any-hit and closest-hit queries, single and batched — the batches, like the tile kernels
-//!   below, also compiled with AVX2);
+//!   [`bvh`]: a binned-SAH 8-wide BVH, leaf triangles in packets of four tested at once, with
+//!   any-hit and closest-hit queries, single and batched — like the tile kernels below, also
+//!   compiled with AVX2);
 //! - the PRT transfer precompute ([`transfer`]: diffuse unshadowed, shadowed and
 //!   interreflected transfer of order 2 or 3, deterministic for any thread count, with
 //!   progress, cancellation, checkpoint/resume and a documented file format,

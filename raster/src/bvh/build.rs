@@ -1,8 +1,6 @@
 //! Binned-SAH construction and flattening of a [`Bvh`].
 
-use super::{
-    Bvh, BvhOptions, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, MAX_TRIANGLES, Node, PACK, TriPack, WIDTH,
-};
+use super::{Bvh, BvhOptions, COUNT_MASK, LEAF, MAX_TRIANGLES, Node, PACK, TriPack, WIDTH};
 use crate::Aabb;
 use crate::ray::{corners, offset_scale};
 use alloc::vec;
@@ -344,20 +342,12 @@ fn set_orders(n: &mut Node) {
         };
         let mut order: [usize; WIDTH] = core::array::from_fn(|i| i);
         order.sort_by(|&a, &b| key(a).total_cmp(&key(b)));
-        let byte = order
+        let bits = order
             .iter()
             .enumerate()
-            .fold(0u32, |b, (j, &i)| b | (i as u32) << (2 * j));
-        n.count[octant >> 1] |= byte << (8 + 8 * (octant & 1));
+            .fold(0u32, |b, (j, &i)| b | (i as u32) << (3 * j));
+        n.count[octant] |= bits << 8;
     }
-    set_leaf_mask(n);
-}
-
-/// Stores which children of `n` are leaves (or empty slots) in `count[0]`'s leaf-mask bits.
-fn set_leaf_mask(n: &mut Node) {
-    let leaves = (0..WIDTH).fold(0u32, |m, i| m | u32::from(n.child[i] & LEAF != 0) << i);
-    let field = ((1 << WIDTH) - 1) << LEAF_MASK_SHIFT;
-    n.count[0] = (n.count[0] & !field) | leaves << LEAF_MASK_SHIFT;
 }
 
 /// What [`flatten`] reads: the binary build tree, the triangles' boxes, corners and original
@@ -528,8 +518,9 @@ fn flatten(t: &Tree<'_>, ni: usize, out: &mut Out) -> u32 {
 mod tests {
     use super::*;
 
-    /// Every node's stored leaf mask names exactly its leaf (and empty) children, and the
-    /// orders and counts sharing those words are intact.
+    /// Every node's leaf mask (from its child references, on both paths) names exactly its
+    /// leaf (and empty) children, and the orders and counts sharing the `count` words are
+    /// intact: each octant's order is a permutation of the children.
     #[test]
     fn leaf_masks_match_the_children() {
         let bunny = crate::Mesh::bunny();
@@ -541,7 +532,12 @@ mod tests {
             let bvh = Bvh::with_options(&bunny, &o);
             let empty = Bvh::from_triangles(&[], &[], &o);
             for n in bvh.nodes.iter().chain(&empty.nodes) {
-                let mask = super::super::traverse::leaf_mask(n);
+                let mask = super::super::traverse::leaf_mask(shlight_dispatch::Isa::BASELINE, n);
+                let avx2 = shlight_dispatch::run(
+                    #[inline(always)]
+                    |isa| super::super::traverse::leaf_mask(isa, n),
+                );
+                assert_eq!(mask, avx2);
                 for i in 0..WIDTH {
                     assert_eq!(mask >> i & 1 != 0, n.child[i] & LEAF != 0, "{n:?}");
                     if n.child[i] & LEAF == 0 {
@@ -551,7 +547,7 @@ mod tests {
                 for octant in 0..8 {
                     let mut order = super::super::traverse::visit_order(n, octant);
                     order.sort_unstable();
-                    assert_eq!(order, [0, 1, 2, 3], "octant {octant} of {n:?}");
+                    assert_eq!(order, [0, 1, 2, 3, 4, 5, 6, 7], "octant {octant} of {n:?}");
                 }
             }
         }
@@ -621,9 +617,12 @@ mod tests {
                 packets.iter().all(|&s| s == 1),
                 "leaf size {leaf}: packets shared"
             );
-            // (Leaves of one packet are not split: then the slots stay as the SAH left them.)
+            // (Leaves of one packet are not split: then the slots stay as the SAH left them.
+            // Eight-wide nodes over the 3,674-triangle bunny keep about 40 % of their slots
+            // empty even so: a node whose children are all one-packet leaves has nothing to
+            // split.)
             assert!(
-                leaf <= PACK as u32 || empty * 8 < slots,
+                leaf <= PACK as u32 || empty * 2 < slots,
                 "leaf size {leaf}: {empty} of {slots} slots empty"
             );
         }

@@ -5,9 +5,11 @@
 //! while one waits for a node or a triangle to arrive from memory the processor works on the
 //! others: the latency of cache misses, which dominates single-ray traversal of a large tree,
 //! overlaps — the more so as each lane, having picked its next node, asks for it ahead
-//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. Each ray does
-//! exactly the work (same boxes, same triangles, same order) and gets exactly the answer of
-//! the single-ray traversal.
+//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. On trees of at
+//! least [`DEFER_BYTES`], an occlusion lane does the same for the triangle packets of the
+//! leaves it enters: it asks for them and tests them at its next turn (see [`occluded_step`]).
+//! Each ray tests the same boxes and triangles as in the single-ray traversal (occlusion, with
+//! deferred leaves, may test a few more before it stops) and gets exactly its answer.
 
 use super::traverse::{
     Best, closest_prepared, leaf_mask, leaf_occluded, leaf_range, occluded_prepared,
@@ -21,7 +23,7 @@ use shlight_dispatch::Isa;
 const LANES: usize = 8;
 
 /// Stack entries per lane: enough for trees of depth 16 (the 200k-triangle dragon's has depth
-/// 10); a lane that would overflow finishes its ray with the single-ray traversal (the same
+/// 7); a lane that would overflow finishes its ray with the single-ray traversal (the same
 /// answer).
 const LANE_STACK: usize = 16 * (WIDTH - 1) + WIDTH;
 
@@ -46,6 +48,9 @@ struct Lane<E: Copy> {
     /// Index of the ray in the batch.
     index: usize,
     cur: u32,
+    /// Leaves of node `pending_node` entered, to be tested at the lane's next turn.
+    pending: u32,
+    pending_node: u32,
     sp: usize,
     stack: [E; LANE_STACK],
 }
@@ -98,6 +103,8 @@ fn fill<T: Copy, E: Copy>(
             octant: octant(&ray),
             index,
             cur: 0,
+            pending: 0,
+            pending_node: 0,
             sp: 0,
             stack: [e; LANE_STACK],
         });
@@ -116,6 +123,7 @@ fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool 
             lane.octant = octant(&ray);
             lane.index = index;
             lane.cur = 0;
+            lane.pending = 0;
             lane.sp = 0;
             true
         }
@@ -126,12 +134,25 @@ fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool 
 pub(super) fn occluded_batch(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     shlight_dispatch::run(
         #[inline(always)]
-        |isa| occluded_batch_body(isa, bvh, rays, out),
+        |isa| {
+            if bvh.memory_bytes() >= DEFER_BYTES {
+                occluded_batch_body::<true>(isa, bvh, rays, out);
+            } else {
+                occluded_batch_body::<false>(isa, bvh, rays, out);
+            }
+        },
     );
 }
 
+/// Trees of at least this many bytes ([`Bvh::memory_bytes`]) get their occlusion leaf tests
+/// deferred (see [`occluded_step`]). Measured (8 rays per vertex, probe binaries alternated):
+/// deferring ran 0.81× on the 11,102-triangle dragon (0.6 MB tree), 0.84× on the 47,794-
+/// triangle one (2.9 MB), and 1.1–1.25× on the 202,520-triangle one (11.2 MiB) and 1.15× on
+/// the 871,291-triangle one (48 MiB), on a processor with 2 MiB of L2 cache per core.
+const DEFER_BYTES: usize = 6 << 20;
+
 #[inline(always)]
-fn occluded_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
+fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -147,7 +168,7 @@ fn occluded_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
             let Some(lane) = slot else {
                 continue;
             };
-            let Some(answer) = occluded_step(isa, bvh, lane) else {
+            let Some(answer) = occluded_step::<DEFER>(isa, bvh, lane) else {
                 continue;
             };
             feed.answer(lane.index, answer);
@@ -159,38 +180,74 @@ fn occluded_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     }
 }
 
-/// Advances a lane by one node; `Some(occluded)` once its ray is answered.
+/// Advances a lane by one node; `Some(occluded)` once its ray is answered. With `DEFER`, the
+/// leaves the node's test enters are not tested now: their packets are prefetched, and they
+/// are tested at the lane's next turn, before its next node (whose box test runs meanwhile,
+/// wasted if one of them is hit). Occlusion is any hit, so the answer does not depend on the
+/// order; a stack run empty leaves one more turn for the deferred leaves (`cur` is then
+/// `u32::MAX`).
 #[inline(always)]
-fn occluded_step(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
+fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     let p = &lane.ray;
-    let n = bvh.nodes.get(lane.cur as usize)?;
-    let (hit, _) = test_node_signs(n, p, lane.neg, p.t_min, p.t_max);
-    let leaves = leaf_mask(n);
-    let mut lm = hit & leaves;
-    let mut found = false;
-    while lm != 0 {
-        let i = lm.trailing_zeros() as usize % WIDTH;
-        lm &= lm - 1;
-        found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
+    if DEFER && lane.pending != 0 {
+        let mut lm = lane.pending;
+        lane.pending = 0;
+        if let Some(n) = bvh.nodes.get(lane.pending_node as usize) {
+            let mut found = false;
+            while lm != 0 {
+                let i = lm.trailing_zeros() as usize % WIDTH;
+                lm &= lm - 1;
+                found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
+            }
+            if found {
+                return Some(true);
+            }
+        }
     }
-    if found {
-        return Some(true);
+    // No node (`u32::MAX`) once the stack ran empty and the deferred leaves are tested.
+    let Some(n) = bvh.nodes.get(lane.cur as usize) else {
+        return Some(false);
+    };
+    let (hit, _) = test_node_signs(isa, n, p, lane.neg, p.t_min, p.t_max);
+    let leaves = leaf_mask(isa, n);
+    let lm = hit & leaves;
+    if !DEFER {
+        let mut m = lm;
+        let mut found = false;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize % WIDTH;
+            m &= m - 1;
+            found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
+        }
+        if found {
+            return Some(true);
+        }
+    } else if lm != 0 {
+        lane.pending = lm;
+        lane.pending_node = lane.cur;
+        let mut m = lm;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize % WIDTH;
+            m &= m - 1;
+            bvh.prefetch_packs(leaf_range(n.child[i], n.count[i]));
+        }
     }
     let inner = hit & !leaves;
     let sp = lane.sp;
     let Some(slots) = lane.stack.get_mut(sp..sp + WIDTH) else {
         return Some(occluded_prepared(bvh, p));
     };
-    // The entered children to the front, written in one go; the stack pointer advances
-    // past them only (popcounts of 0..16, a nibble each).
-    slots.copy_from_slice(&isa.compact(inner, n.child));
-    let sp = sp + ((0x4332_3221_3221_2110u64 >> (4 * (inner & 15))) & 15) as usize;
+    // The entered children to the front, written in one go; the stack pointer advances past
+    // them only.
+    let (packed, k) = isa.compact8(inner, n.child);
+    slots.copy_from_slice(&packed);
+    let sp = sp + k;
     if sp == 0 {
-        return Some(false);
+        lane.cur = u32::MAX;
+        return if lane.pending == 0 { Some(false) } else { None };
     }
     lane.sp = sp - 1;
     lane.cur = lane.stack[sp - 1];
-    // The other lanes run before this one's next node is read: time for it to arrive.
     bvh.prefetch_node(lane.cur);
     None
 }
@@ -198,12 +255,12 @@ fn occluded_step(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
 pub(super) fn closest_hit_batch(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
     shlight_dispatch::run(
         #[inline(always)]
-        |_| closest_hit_batch_body(bvh, rays, out),
+        |isa| closest_hit_batch_body(isa, bvh, rays, out),
     );
 }
 
 #[inline(always)]
-fn closest_hit_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
+fn closest_hit_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -235,7 +292,7 @@ fn closest_hit_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
                 continue;
             };
             let b = &mut best[l];
-            if !closest_step(bvh, lane, b) {
+            if !closest_step(isa, bvh, lane, b) {
                 continue;
             }
             let hit = b.hit.map(|(h, id)| h.to_hit(id));
@@ -252,14 +309,14 @@ fn closest_hit_batch_body(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
 
 /// Advances a closest-hit lane by one node; `true` once its ray is answered (in `best`).
 #[inline(always)]
-fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool {
+fn closest_step(isa: Isa, bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool {
     let p = &lane.ray;
     let Some(n) = bvh.nodes.get(lane.cur as usize) else {
         return true;
     };
-    let (hit, entry) = test_node_signs(n, p, lane.neg, p.t_min, best.t);
+    let (hit, entry) = test_node_signs(isa, n, p, lane.neg, p.t_min, best.t);
     let order = visit_order(n, lane.octant);
-    let leaves = leaf_mask(n);
+    let leaves = leaf_mask(isa, n);
     best.leaves(bvh, p, n, hit & leaves, &entry);
     // Inner children onto the stack far first, without a branch per child.
     let inner = hit & !leaves;
@@ -289,4 +346,68 @@ fn closest_step(bvh: &Bvh, lane: &mut Lane<(u32, f32)>, best: &mut Best) -> bool
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ray::{RayCaster, spawn_ray};
+    use alloc::vec;
+    use alloc::vec::Vec;
+    use shlight_core::Vec3;
+    use shlight_core::sampling::{Pcg32, uniform_sphere};
+
+    /// Occlusion batches with and without deferred leaf tests, through both compiled copies
+    /// (the AVX2 one where the CPU has it) and on batches of every length up to a few lanes'
+    /// worth, answer exactly as single rays: spawned rays from every bunny vertex (about half
+    /// occluded), rays from outside, degenerate and invalid ones. Tolerance: none.
+    #[test]
+    fn deferred_and_immediate_occlusion_batches_match_single_rays() {
+        let bunny = crate::Mesh::bunny();
+        let bvh = Bvh::new(&bunny);
+        let scale = bvh.offset_scale();
+        let mut rng = Pcg32::from_seed(7);
+        let mut rays = Vec::new();
+        for (&p, &n) in bunny.positions().iter().zip(bunny.normals()) {
+            for _ in 0..3 {
+                let d = uniform_sphere(rng.next_f32(), rng.next_f32());
+                rays.push(spawn_ray(p, n, d, scale));
+            }
+        }
+        let c = bvh.bounds().map_or(Vec3::ZERO, |b| b.center());
+        for _ in 0..500 {
+            let d = uniform_sphere(rng.next_f32(), rng.next_f32());
+            rays.push(Ray::new(c + d * 0.3, -d));
+        }
+        rays.push(Ray::new(c, Vec3::ZERO));
+        rays.push(Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::X));
+        let want: Vec<bool> = rays.iter().map(|r| bvh.occluded(r)).collect();
+        assert!(want.iter().filter(|&&o| o).count() > rays.len() / 4);
+        for chunk in [rays.len(), 1, 3, 8, 9, 17, 256] {
+            for isa in [Some(Isa::BASELINE), None] {
+                let (mut deferred, mut immediate) =
+                    (vec![false; rays.len()], vec![true; rays.len()]);
+                for (r, (g0, g1)) in rays
+                    .chunks(chunk)
+                    .zip(deferred.chunks_mut(chunk).zip(immediate.chunks_mut(chunk)))
+                {
+                    match isa {
+                        Some(isa) => {
+                            occluded_batch_body::<true>(isa, &bvh, r, g0);
+                            occluded_batch_body::<false>(isa, &bvh, r, g1);
+                        }
+                        None => shlight_dispatch::run(
+                            #[inline(always)]
+                            |isa| {
+                                occluded_batch_body::<true>(isa, &bvh, r, g0);
+                                occluded_batch_body::<false>(isa, &bvh, r, g1);
+                            },
+                        ),
+                    }
+                }
+                assert_eq!(deferred, want, "deferred, batches of {chunk}, {isa:?}");
+                assert_eq!(immediate, want, "immediate, batches of {chunk}, {isa:?}");
+            }
+        }
+    }
 }

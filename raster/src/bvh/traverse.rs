@@ -1,14 +1,16 @@
 //! Stack traversal of a [`Bvh`]: any-hit occlusion and closest hit.
 //!
 //! Each query is specialised at compile time for the ray's direction octant (the signs of
-//! `1 / dir`), which picks the near and far slab of every box without a per-node branch.
+//! `1 / dir`), which picks the near and far slab of every box without a per-node branch, and
+//! runs through `shlight_dispatch` (its AVX2 copy tests a node's eight boxes in one pass).
 
-use super::{Bvh, COUNT_MASK, LEAF, LEAF_MASK_SHIFT, Node, PACK, WIDTH};
+use super::{Bvh, COUNT_MASK, LEAF, Node, PACK, WIDTH};
 use crate::ray::{BOX_FAR_SLACK, Hit, Prepared, Ray, TriHit};
+use shlight_dispatch::Isa;
 
 /// Traversal stack entries. Each level of the tree leaves at most `WIDTH − 1` entries on the
 /// stack, so a tree of depth 32 or less never fills it (real meshes are far shallower: the
-/// 200k-triangle dragon's tree has depth 10); should it fill, the query falls back to testing
+/// 200k-triangle dragon's tree has depth 7); should it fill, the query falls back to testing
 /// every triangle (the same answer, slower) instead of failing.
 const STACK: usize = 32 * (WIDTH - 1) + 1;
 
@@ -18,19 +20,21 @@ const STACK: usize = 32 * (WIDTH - 1) + 1;
 /// parallel to it) is ignored: the ray lies in that slab's closure.
 #[inline(always)]
 fn test_node<const NX: bool, const NY: bool, const NZ: bool>(
+    isa: Isa,
     n: &Node,
     p: &Prepared,
     t_min: f32,
     t_max: f32,
 ) -> (u32, [f32; WIDTH]) {
-    test_node_signs(n, p, [NX, NY, NZ], t_min, t_max)
+    test_node_signs(isa, n, p, [NX, NY, NZ], t_min, t_max)
 }
 
 /// [`test_node`] with the direction signs (`1 / dir < 0` per axis) known at run time only:
 /// the near and far slab arrays of each axis are picked by reference (a conditional move of
-/// an address, no arithmetic per lane), so the four children are still tested in SIMD lanes.
+/// an address, no arithmetic per lane), so the eight children are still tested in SIMD lanes.
 #[inline(always)]
 pub(super) fn test_node_signs(
+    isa: Isa,
     n: &Node,
     p: &Prepared,
     neg: [bool; 3],
@@ -47,12 +51,13 @@ pub(super) fn test_node_signs(
     let (nx, fx) = pick(neg[0], 0);
     let (ny, fy) = pick(neg[1], 1);
     let (nz, fz) = pick(neg[2], 2);
-    slabs(p, [nx, ny, nz], [fx, fy, fz], t_min, t_max)
+    slabs(isa, p, [nx, ny, nz], [fx, fy, fz], t_min, t_max)
 }
 
 /// The slab test of [`WIDTH`] boxes given their near and far planes per axis.
 #[inline(always)]
 fn slabs(
+    isa: Isa,
     p: &Prepared,
     [nx, ny, nz]: [&[f32; WIDTH]; 3],
     [fx, fy, fz]: [&[f32; WIDTH]; 3],
@@ -62,8 +67,11 @@ fn slabs(
     let [ox, oy, oz] = p.org;
     let [ix, iy, iz] = p.inv;
     let [jx, jy, jz] = p.inv_far;
+    // A box reaching `t_max` only after rounding still counts (a hit just before the end of
+    // the segment, or at the best hit's exact `t`, in a box whose entry rounds above).
+    let t_far = t_max + BOX_FAR_SLACK * t_max.abs();
     let mut near = [0.0f32; WIDTH];
-    let mut far = [0.0f32; WIDTH];
+    let mut entered = [0u32; WIDTH];
     for i in 0..WIDTH {
         let x0 = (nx[i] - ox) * ix;
         let y0 = (ny[i] - oy) * iy;
@@ -76,26 +84,20 @@ fn slabs(
         tn = if x0 > tn { x0 } else { tn };
         tn = if y0 > tn { y0 } else { tn };
         tn = if z0 > tn { z0 } else { tn };
-        // A box reaching `t_max` only after rounding still counts (a hit just before the end
-        // of the segment, or at the best hit's exact `t`, in a box whose entry rounds above).
-        let mut tf = t_max + BOX_FAR_SLACK * t_max.abs();
+        let mut tf = t_far;
         tf = if x1 < tf { x1 } else { tf };
         tf = if y1 < tf { y1 } else { tf };
         tf = if z1 < tf { z1 } else { tf };
         near[i] = tn;
-        far[i] = tf;
+        entered[i] = if tn <= tf + p.far_slack { u32::MAX } else { 0 };
     }
-    let mut mask = 0u32;
-    for i in 0..WIDTH {
-        mask |= u32::from(near[i] <= far[i] + p.far_slack) << i;
-    }
-    (mask, near)
+    (isa.sign_mask8(entered), near)
 }
 
 /// Bit `i` set when child `i` of `n` is a leaf (stored at build time).
 #[inline(always)]
-pub(super) fn leaf_mask(n: &Node) -> u32 {
-    (n.count[0] >> LEAF_MASK_SHIFT) & ((1 << WIDTH) - 1)
+pub(super) fn leaf_mask(isa: Isa, n: &Node) -> u32 {
+    isa.sign_mask8(n.child)
 }
 
 #[inline(always)]
@@ -108,21 +110,21 @@ pub(super) fn leaf_range(child: u32, count: u32) -> core::ops::Range<usize> {
 /// bit 1: `y < 0`, bit 2: `z < 0`) meets them, precomputed at build time.
 #[inline(always)]
 pub(super) fn visit_order(n: &Node, octant: usize) -> [usize; WIDTH] {
-    let byte = (n.count[(octant >> 1) % WIDTH] >> (8 + 8 * (octant & 1))) & 0xFF;
-    core::array::from_fn(|j| ((byte >> (2 * j)) & 3) as usize)
+    let bits = n.count[octant % WIDTH] >> 8;
+    core::array::from_fn(|j| ((bits >> (3 * j)) & 7) as usize)
 }
 
 macro_rules! by_octant {
-    ($f:ident, $bvh:expr, $p:expr) => {
+    ($f:ident, $isa:expr, $bvh:expr, $p:expr) => {
         match ($p.inv[0] < 0.0, $p.inv[1] < 0.0, $p.inv[2] < 0.0) {
-            (false, false, false) => $f::<false, false, false>($bvh, $p),
-            (false, false, true) => $f::<false, false, true>($bvh, $p),
-            (false, true, false) => $f::<false, true, false>($bvh, $p),
-            (false, true, true) => $f::<false, true, true>($bvh, $p),
-            (true, false, false) => $f::<true, false, false>($bvh, $p),
-            (true, false, true) => $f::<true, false, true>($bvh, $p),
-            (true, true, false) => $f::<true, true, false>($bvh, $p),
-            (true, true, true) => $f::<true, true, true>($bvh, $p),
+            (false, false, false) => $f::<false, false, false>($isa, $bvh, $p),
+            (false, false, true) => $f::<false, false, true>($isa, $bvh, $p),
+            (false, true, false) => $f::<false, true, false>($isa, $bvh, $p),
+            (false, true, true) => $f::<false, true, true>($isa, $bvh, $p),
+            (true, false, false) => $f::<true, false, false>($isa, $bvh, $p),
+            (true, false, true) => $f::<true, false, true>($isa, $bvh, $p),
+            (true, true, false) => $f::<true, true, false>($isa, $bvh, $p),
+            (true, true, true) => $f::<true, true, true>($isa, $bvh, $p),
         }
     };
 }
@@ -136,7 +138,10 @@ pub(super) fn occluded(bvh: &Bvh, ray: &Ray) -> bool {
 
 /// [`occluded`] for a prepared (valid) ray.
 pub(super) fn occluded_prepared(bvh: &Bvh, p: &Prepared) -> bool {
-    by_octant!(occluded_in, bvh, p)
+    shlight_dispatch::run(
+        #[inline(always)]
+        |isa| by_octant!(occluded_in, isa, bvh, p),
+    )
 }
 
 pub(super) fn closest_hit(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
@@ -147,7 +152,10 @@ pub(super) fn closest_hit(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
 
 /// [`closest_hit`] for a prepared (valid) ray: the hit and its original triangle index.
 pub(super) fn closest_prepared(bvh: &Bvh, p: &Prepared) -> Option<(TriHit, u32)> {
-    by_octant!(closest_in, bvh, p)
+    shlight_dispatch::run(
+        #[inline(always)]
+        |isa| by_octant!(closest_in, isa, bvh, p),
+    )
 }
 
 /// Whether a triangle of the packets `r` is hit inside the segment.
@@ -165,14 +173,20 @@ pub(super) fn leaf_occluded(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>)
 }
 
 /// [`leaf_occluded`] out of line, for the single-ray loop: inlined there, the dragon's
-/// occlusion rays ran 20 % slower (probe alternated three times, 2.0 against 2.55 M rays/s;
-/// the batch loop, measured the same way, is faster with it inlined).
+/// occlusion rays ran 20 % slower with 4-wide nodes (probe alternated three times, 2.0
+/// against 2.55 M rays/s) and 2 % slower with 8-wide ones; the batch loop, measured the same
+/// way, is faster with it inlined.
 #[inline(never)]
 fn leaf_occluded_call(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>) -> bool {
     leaf_occluded(bvh, p, r)
 }
 
-fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Prepared) -> bool {
+#[inline(always)]
+fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(
+    isa: Isa,
+    bvh: &Bvh,
+    p: &Prepared,
+) -> bool {
     let mut stack = [0u32; STACK];
     let mut sp = 0usize;
     let mut cur = 0u32;
@@ -180,8 +194,8 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(bvh: &Bvh, p: &Pr
         let Some(n) = bvh.nodes.get(cur as usize) else {
             return false;
         };
-        let (hit, _) = test_node::<NX, NY, NZ>(n, p, p.t_min, p.t_max);
-        let leaves = leaf_mask(n);
+        let (hit, _) = test_node::<NX, NY, NZ>(isa, n, p, p.t_min, p.t_max);
+        let leaves = leaf_mask(isa, n);
         let mut m = hit & leaves;
         while m != 0 {
             let i = m.trailing_zeros() as usize;
@@ -266,7 +280,9 @@ impl Best {
     }
 }
 
+#[inline(always)]
 fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
+    isa: Isa,
     bvh: &Bvh,
     p: &Prepared,
 ) -> Option<(TriHit, u32)> {
@@ -283,12 +299,12 @@ fn closest_in<const NX: bool, const NY: bool, const NZ: bool>(
         let Some(n) = bvh.nodes.get(cur as usize) else {
             return best.hit;
         };
-        let (hit, entry) = test_node::<NX, NY, NZ>(n, p, p.t_min, best.t);
+        let (hit, entry) = test_node::<NX, NY, NZ>(isa, n, p, p.t_min, best.t);
         let order = visit_order(
             n,
             usize::from(NX) | usize::from(NY) << 1 | usize::from(NZ) << 2,
         );
-        let leaves = leaf_mask(n);
+        let leaves = leaf_mask(isa, n);
         best.leaves(bvh, p, n, hit & leaves, &entry);
         // Inner children onto the stack far first, without a branch per child.
         let inner = hit & !leaves;
