@@ -15,7 +15,7 @@ use super::traverse::{
     Best, closest_prepared, leaf_mask, leaf_occluded, leaf_range, occluded_prepared,
     test_node_signs, visit_order,
 };
-use super::{Bvh, WIDTH};
+use super::{Bvh, Node, WIDTH};
 use crate::ray::{Hit, Prepared, Ray};
 use shlight_dispatch::Isa;
 
@@ -180,6 +180,19 @@ fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out
     }
 }
 
+/// Whether a triangle of the leaves of `n` in `mask` is hit (each tested: fewer
+/// unpredictable branches than stopping at the first).
+#[inline(always)]
+fn leaves_occluded(bvh: &Bvh, p: &Prepared, n: &Node, mut mask: u32) -> bool {
+    let mut found = false;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize % WIDTH;
+        mask &= mask - 1;
+        found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
+    }
+    found
+}
+
 /// Advances a lane by one node; `Some(occluded)` once its ray is answered. With `DEFER`, the
 /// leaves the node's test enters are not tested now: their packets are prefetched, and they
 /// are tested at the lane's next turn, before its next node (whose box test runs meanwhile,
@@ -190,18 +203,12 @@ fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out
 fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     let p = &lane.ray;
     if DEFER && lane.pending != 0 {
-        let mut lm = lane.pending;
+        let lm = lane.pending;
         lane.pending = 0;
-        if let Some(n) = bvh.nodes.get(lane.pending_node as usize) {
-            let mut found = false;
-            while lm != 0 {
-                let i = lm.trailing_zeros() as usize % WIDTH;
-                lm &= lm - 1;
-                found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
-            }
-            if found {
-                return Some(true);
-            }
+        if let Some(n) = bvh.nodes.get(lane.pending_node as usize)
+            && leaves_occluded(bvh, p, n, lm)
+        {
+            return Some(true);
         }
     }
     // No node (`u32::MAX`) once the stack ran empty and the deferred leaves are tested.
@@ -212,14 +219,7 @@ fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -
     let leaves = leaf_mask(isa, n);
     let lm = hit & leaves;
     if !DEFER {
-        let mut m = lm;
-        let mut found = false;
-        while m != 0 {
-            let i = m.trailing_zeros() as usize % WIDTH;
-            m &= m - 1;
-            found |= leaf_occluded(bvh, p, leaf_range(n.child[i], n.count[i]));
-        }
-        if found {
+        if leaves_occluded(bvh, p, n, lm) {
             return Some(true);
         }
     } else if lm != 0 {
