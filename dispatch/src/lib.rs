@@ -51,8 +51,8 @@
 //! the `#[target_feature(enable = "avx,avx2")]` trampoline, which is sound exactly when the
 //! CPU has those features — checked right before the call, every call; [`Isa::blendv`],
 //! [`Isa::compact8`] and [`Isa::sign_mask8`] call their AVX helpers only through an [`Isa`]
-//! that says AVX2, which only that trampoline makes (its field is private), and the three
-//! helpers reinterpret `[f32; 4]`, `[u32; 8]` as `__m128`, `__m256i` / `__m256` and back (16
+//! that says AVX2, which only that trampoline makes (its field is private), and the helpers
+//! reinterpret `[f32; 4]` as `__m128` and `[u32; 8]` as `__m256i` or `__m256`, and back (16
 //! or 32 bytes of plain data either way); [`prefetch`] issues `prefetcht0`, part of every
 //! `x86_64`, which reads no value and cannot fault. Everything else is safe code.
 #![no_std]

@@ -248,6 +248,7 @@ fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -
     }
     lane.sp = sp - 1;
     lane.cur = lane.stack[sp - 1];
+    // The other lanes run before this one's next node is read: time for it to arrive.
     bvh.prefetch_node(lane.cur);
     None
 }
@@ -358,8 +359,8 @@ mod tests {
     use shlight_core::sampling::{Pcg32, uniform_sphere};
 
     /// Occlusion batches with and without deferred leaf tests, through both compiled copies
-    /// (the AVX2 one where the CPU has it) and on batches of every length up to a few lanes'
-    /// worth, answer exactly as single rays: spawned rays from every bunny vertex (about half
+    /// (the AVX2 one where the CPU has it) and in batches of several lengths (1 to all),
+    /// answer exactly as single rays: spawned rays from every bunny vertex (about half
     /// occluded), rays from outside, degenerate and invalid ones. Tolerance: none.
     #[test]
     fn deferred_and_immediate_occlusion_batches_match_single_rays() {

@@ -94,7 +94,8 @@ fn slabs(
     (isa.sign_mask8(entered), near)
 }
 
-/// Bit `i` set when child `i` of `n` is a leaf (stored at build time).
+/// Bit `i` set when child `i` of `n` is a leaf (or an empty slot): the top bits ([`LEAF`]) of
+/// its references.
 #[inline(always)]
 pub(super) fn leaf_mask(isa: Isa, n: &Node) -> u32 {
     isa.sign_mask8(n.child)
