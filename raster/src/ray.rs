@@ -408,6 +408,25 @@ impl TriHit4 {
     }
 }
 
+/// Four corners `p` (`[axis][lane]`) on the permuted axes `k`, relative to the origin `o`
+/// (already permuted), sheared by `s` so that the ray is the +z axis: the first step of
+/// [`Prepared::intersect4`]. Its own function, inlined by force: as a closure, the baseline
+/// copy of the single-ray leaf test kept it out of line (a call per corner). `k` must be
+/// axes (`< 3`).
+#[inline(always)]
+fn sheared(
+    p: &[[f32; LANES4]; 3],
+    [kx, ky, kz]: [usize; 3],
+    [ox, oy, oz]: [f32; 3],
+    [sx, sy]: [f32; 2],
+) -> ([f32; LANES4], [f32; LANES4], [f32; LANES4]) {
+    let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
+    let z: [f32; LANES4] = core::array::from_fn(|i| pz[i] - oz);
+    let x: [f32; LANES4] = core::array::from_fn(|i| (px[i] - ox) - sx * z[i]);
+    let y: [f32; LANES4] = core::array::from_fn(|i| (py[i] - oy) - sy * z[i]);
+    (x, y, z)
+}
+
 impl Prepared {
     /// [`Prepared::intersect_flat`] for four triangles at once, lane by lane: exactly the same
     /// operations in the same order per lane (so the same bits), written over fixed-size
@@ -422,19 +441,10 @@ impl Prepared {
         // `min(2)`: the axes are in range by construction; this only spares bounds checks.
         let (kx, ky, kz) = (kx.min(2), ky.min(2), kz.min(2));
         let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
-        // Corner `c` on the permuted axes, relative to the origin, sheared so that the ray
-        // is the +z axis.
-        let corner = |c: usize| {
-            let p = &tri[c % 3];
-            let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
-            let z: [f32; LANES4] = core::array::from_fn(|i| pz[i] - oz);
-            let x: [f32; LANES4] = core::array::from_fn(|i| (px[i] - ox) - sx * z[i]);
-            let y: [f32; LANES4] = core::array::from_fn(|i| (py[i] - oy) - sy * z[i]);
-            (x, y, z)
-        };
-        let (ax, ay, az) = corner(0);
-        let (bx, by, bz) = corner(1);
-        let (cx, cy, cz) = corner(2);
+        let (k, o, s) = ([kx, ky, kz], [ox, oy, oz], [sx, sy]);
+        let (ax, ay, az) = sheared(&tri[0], k, o, s);
+        let (bx, by, bz) = sheared(&tri[1], k, o, s);
+        let (cx, cy, cz) = sheared(&tri[2], k, o, s);
         let mut u: [f32; LANES4] = core::array::from_fn(|i| cx[i] * by[i] - cy[i] * bx[i]);
         let mut v: [f32; LANES4] = core::array::from_fn(|i| ax[i] * cy[i] - ay[i] * cx[i]);
         let mut w: [f32; LANES4] = core::array::from_fn(|i| bx[i] * ay[i] - by[i] * ax[i]);
