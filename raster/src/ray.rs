@@ -247,6 +247,14 @@ pub(crate) struct Prepared {
     pub t_max: f32,
 }
 
+/// The edge function `p.x · q.y − p.y · q.x` evaluated in `f64`, where the products of `f32`
+/// values are exact and the difference has the exact sign, rounded back to `f32`: the
+/// watertight test's tie-break for a value that is exactly zero in `f32`.
+#[inline(always)]
+fn edge_f64(px: f32, py: f32, qx: f32, qy: f32) -> f32 {
+    (f64::from(px) * f64::from(qy) - f64::from(py) * f64::from(qx)) as f32
+}
+
 impl Prepared {
     /// `None` for an invalid ray. Always inlined: it runs once per ray, also inside the
     /// AVX2 copy of the batch traversal (`shlight_dispatch`), where a call would run the
@@ -329,14 +337,10 @@ impl Prepared {
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
         if (u == 0.0) | (v == 0.0) | (w == 0.0) {
-            // Exactly on an edge in f32: decide in f64, where products of f32 are exact and
-            // the difference has the exact sign.
-            let e = |px: f32, py: f32, qx: f32, qy: f32| {
-                (f64::from(px) * f64::from(qy) - f64::from(py) * f64::from(qx)) as f32
-            };
-            u = e(cx, cy, bx, by);
-            v = e(ax, ay, cx, cy);
-            w = e(bx, by, ax, ay);
+            // Exactly on an edge in f32: decide in f64 (see `edge_f64`).
+            u = edge_f64(cx, cy, bx, by);
+            v = edge_f64(ax, ay, cx, cy);
+            w = edge_f64(bx, by, ax, ay);
         }
         let negative = (u < 0.0) | (v < 0.0) | (w < 0.0);
         let positive = (u > 0.0) | (v > 0.0) | (w > 0.0);
@@ -452,14 +456,11 @@ impl Prepared {
             core::array::from_fn(|i| mask(u[i] == 0.0) | mask(v[i] == 0.0) | mask(w[i] == 0.0));
         if (zero[0] | zero[1] | zero[2] | zero[3]) != 0 {
             // Rare: those lanes' edge functions again in f64, as `intersect_flat` does.
-            let e = |px: f32, py: f32, qx: f32, qy: f32| {
-                (f64::from(px) * f64::from(qy) - f64::from(py) * f64::from(qx)) as f32
-            };
             for i in 0..LANES4 {
                 if zero[i] != 0 {
-                    u[i] = e(cx[i], cy[i], bx[i], by[i]);
-                    v[i] = e(ax[i], ay[i], cx[i], cy[i]);
-                    w[i] = e(bx[i], by[i], ax[i], ay[i]);
+                    u[i] = edge_f64(cx[i], cy[i], bx[i], by[i]);
+                    v[i] = edge_f64(ax[i], ay[i], cx[i], cy[i]);
+                    w[i] = edge_f64(bx[i], by[i], ax[i], ay[i]);
                 }
             }
         }

@@ -785,7 +785,7 @@ fn build_is_deterministic() {
     let a = Bvh::new(&bunny);
     let b = Bvh::new(&bunny.clone());
     assert_eq!(a, b);
-    // A real tree, not a few big leaves: the bunny's 3,674 triangles take about 300 nodes
+    // A real tree, not a few big leaves: the bunny's 3,674 triangles take 210 eight-wide nodes
     // (leaves of up to two packets of four).
     assert!(
         a.node_count() > 200 && a.depth() <= 64,
