@@ -9,12 +9,12 @@
 //! hold their children's boxes in structure-of-arrays form, so one node fetch decides which of
 //! eight children a ray enters with eight-lane arithmetic (one pass of 256-bit AVX2
 //! instructions; two of SSE2 on the baseline). A leaf's triangles are stored inline, in
-//! **packets of four** whose corners are laid out in structure-of-arrays form (144 bytes per
+//! **packets of eight** whose corners are laid out in structure-of-arrays form (288 bytes per
 //! packet, NaN padding, no index indirection), and a ray tests a whole packet at once with
-//! four-lane arithmetic; the SAH counts a leaf's cost in packets, so leaves fill up to four
-//! triangles (or eight: two packets) where that pays. The 200k-triangle dragon's tree has
-//! 12,152 nodes (depth 7) and about 54,000 packets holding 3.75 triangles each (11.2 MiB in
-//! all, ids included).
+//! eight-lane arithmetic (as for the nodes); the SAH counts a leaf's cost in packets, so
+//! leaves fill up to eight triangles where that pays. The 200k-triangle dragon's tree has
+//! 7,809 nodes (depth 6) and about 28,300 packets holding 7.2 triangles each (10.5 MiB in
+//! all, ids included; with packets of four it had 12,152 nodes and 11.2 MiB).
 //!
 //! - **Deterministic**: the build is sequential and uses no hashing or randomness: the same
 //!   input gives the same tree, bit for bit, on every run and platform.
@@ -32,10 +32,10 @@
 //!   operations, so the same bits).
 //! - **Batches** ([`RayCaster::occluded_batch`], [`RayCaster::closest_hit_batch`]): the rays
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
-//!   different rays overlap, by the AVX2 copy where there is one; on a tree of 6 MiB or more
+//!   different rays overlap, by the AVX2 copy where there is one; on a tree of 24 MiB or more
 //!   an occlusion ray's entered leaves are only asked for (prefetched) when it meets them and
 //!   tested at its next turn. The answers are those of the single-ray queries, bit for bit. On
-//!   a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 11.2 MiB)
+//!   a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
 //!   this measured 1.5–1.7× the single-ray rate for occlusion and 1.3× for closest hit
 //!   (BENCHMARKS.md); prefer it whenever several rays are at hand
 //!   (e.g. all the rays of one vertex).
@@ -91,9 +91,9 @@ use shlight_core::Vec3;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BvhOptions {
     /// Most triangles in a leaf; clamped to `1..=`[`BvhOptions::MAX_LEAF_SIZE`]. Default 8
-    /// (two packets of four; the SAH often stops at one).
+    /// (one packet of eight).
     pub max_leaf_size: u32,
-    /// Cost of visiting a node relative to testing one packet of four triangles, for the
+    /// Cost of visiting a node relative to testing one packet of eight triangles, for the
     /// SAH. Default `1.0`;
     /// non-finite or negative values are replaced by the default.
     pub traversal_cost: f32,
@@ -147,16 +147,16 @@ pub(crate) struct Node {
 }
 
 /// Triangles per leaf packet ([`TriPack`]).
-pub(crate) const PACK: usize = crate::ray::LANES4;
+pub(crate) const PACK: usize = crate::ray::PACK_LANES;
 
 /// Up to [`PACK`] triangles of a leaf, their corners in structure-of-arrays form
-/// (`[corner][axis][lane]`, 144 bytes), so that one ray tests them all at once
-/// ([`Prepared::intersect4`](crate::ray::Prepared::intersect4)). Lanes past the end of a leaf
+/// (`[corner][axis][lane]`, 288 bytes), so that one ray tests them all at once
+/// ([`Prepared::intersect_pack`](crate::ray::Prepared::intersect_pack)). Lanes past the end of a leaf
 /// are padding: NaN corners, which never hit.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub(crate) struct TriPack {
-    pub v: crate::ray::Corners4,
+    pub v: crate::ray::PackCorners,
 }
 
 impl PartialEq for TriPack {

@@ -6,7 +6,7 @@
 //!   normals, welding, a content hash), a PLY parser over bytes ([`ply`]), the embedded
 //!   Stanford bunny ([`Mesh::bunny`]), and with `std` file loading ([`load`]: OBJ, PLY, gzip);
 //! - ray casting ([`ray`]: the [`RayCaster`] interface, a watertight brute-force reference;
-//!   [`bvh`]: a binned-SAH 8-wide BVH, leaf triangles in packets of four tested at once, with
+//!   [`bvh`]: a binned-SAH 8-wide BVH, leaf triangles in packets of eight tested at once, with
 //!   any-hit and closest-hit queries, single and batched — like the tile kernels below, also
 //!   compiled with AVX2);
 //! - the PRT transfer precompute ([`transfer`]: diffuse unshadowed, shadowed and

@@ -356,24 +356,21 @@ impl Prepared {
     }
 }
 
-/// Triangles per [`Prepared::intersect4`] call (the BVH's leaf packets).
-pub(crate) const LANES4: usize = 4;
+/// Triangles per [`Prepared::intersect_pack`] call (the BVH's leaf packets): eight, one
+/// 256-bit register per coordinate with AVX2. Measured against packets of four on the
+/// 200k-triangle dragon (BENCHMARKS.md, eleventh session): occlusion batches +11 %, closest-hit
+/// batches +13 %, single closest-hit rays +21 %.
+pub(crate) const PACK_LANES: usize = 8;
 
-/// Four triangles' corners in structure-of-arrays form: `[corner][axis][lane]`.
-pub(crate) type Corners4 = [[[f32; LANES4]; 3]; 3];
+/// A packet's triangle corners in structure-of-arrays form: `[corner][axis][lane]`.
+pub(crate) type PackCorners = [[[f32; PACK_LANES]; 3]; 3];
 
-/// The results of [`Prepared::intersect4`], one lane per triangle.
+/// The results of [`Prepared::intersect_pack`], one lane per triangle.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct TriHit4 {
+pub(crate) struct PackHit {
     /// Ray parameters (as [`TriHit::t`]); NaN for a lane that misses (the `false` of
     /// [`Prepared::intersect_flat`]).
-    pub t: [f32; LANES4],
-    /// Edge functions of the second corners.
-    pub v: [f32; LANES4],
-    /// Edge functions of the third corners.
-    pub w: [f32; LANES4],
-    /// Sums of the edge functions.
-    pub det: [f32; LANES4],
+    pub t: [f32; PACK_LANES],
 }
 
 /// A condition as a lane mask: all ones when `c` holds, else zero.
@@ -382,102 +379,100 @@ fn mask(c: bool) -> u32 {
     u32::from(c).wrapping_neg()
 }
 
-impl TriHit4 {
+impl PackHit {
     /// Whether some lane's `t` lies in the open segment `(t_min, t_max)`.
     #[inline(always)]
     pub fn any_in_segment(&self, t_min: f32, t_max: f32) -> bool {
-        let m: [u32; LANES4] =
+        let m: [u32; PACK_LANES] =
             core::array::from_fn(|i| mask(t_min < self.t[i]) & mask(self.t[i] < t_max));
-        (m[0] | m[1] | m[2] | m[3]) != 0
+        m.iter().fold(0, |a, &b| a | b) != 0
     }
 
     /// The lanes whose `t` lies in `(t_min, t_max]`, as bits (bit `i` for lane `i`).
     #[inline(always)]
     pub fn in_segment_closed(&self, t_min: f32, t_max: f32) -> u32 {
-        let m: [u32; LANES4] =
-            core::array::from_fn(|i| mask(t_min < self.t[i]) & mask(self.t[i] <= t_max) & (1 << i));
-        m[0] | m[1] | m[2] | m[3]
-    }
-
-    /// Lane `i` as a [`TriHit`].
-    #[inline(always)]
-    pub fn lane(&self, i: usize) -> TriHit {
-        let i = i % LANES4;
-        TriHit {
-            t: self.t[i],
-            v: self.v[i],
-            w: self.w[i],
-            det: self.det[i],
+        let m: [u32; PACK_LANES] =
+            core::array::from_fn(|i| mask(t_min < self.t[i]) & mask(self.t[i] <= t_max));
+        // Most packets have no lane in the segment: one vector test decides.
+        if m.iter().fold(0, |a, &b| a | b) == 0 {
+            return 0;
         }
+        let mut bits = 0;
+        for (i, m) in m.iter().enumerate() {
+            bits |= (m & 1) << i;
+        }
+        bits
     }
-}
-
-/// Four corners `p` (`[axis][lane]`) on the permuted axes `k`, relative to the origin `o`
-/// (already permuted), sheared by `s` so that the ray is the +z axis: the first step of
-/// [`Prepared::intersect4`]. Its own function, inlined by force: as a closure, the baseline
-/// copy of the single-ray leaf test kept it out of line (a call per corner). `k` must be
-/// axes (`< 3`).
-#[inline(always)]
-fn sheared(
-    p: &[[f32; LANES4]; 3],
-    [kx, ky, kz]: [usize; 3],
-    [ox, oy, oz]: [f32; 3],
-    [sx, sy]: [f32; 2],
-) -> ([f32; LANES4], [f32; LANES4], [f32; LANES4]) {
-    let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
-    let z: [f32; LANES4] = core::array::from_fn(|i| pz[i] - oz);
-    let x: [f32; LANES4] = core::array::from_fn(|i| (px[i] - ox) - sx * z[i]);
-    let y: [f32; LANES4] = core::array::from_fn(|i| (py[i] - oy) - sy * z[i]);
-    (x, y, z)
 }
 
 impl Prepared {
-    /// [`Prepared::intersect_flat`] for four triangles at once, lane by lane: exactly the same
-    /// operations in the same order per lane (so the same bits), written over fixed-size
-    /// arrays so that the compiler evaluates the lanes together in SIMD registers. A lane that
+    /// Lane `i` of [`Prepared::intersect_pack`] as a [`TriHit`] (for a lane found in the
+    /// segment): [`Prepared::intersect_flat`] on that triangle, whose `t` has the same bits as
+    /// the lane's. Returning only `t` from the packet test keeps its lanes in registers.
+    #[inline(always)]
+    pub fn lane_hit(&self, tri: &PackCorners, i: usize) -> TriHit {
+        self.intersect_flat_lane(tri, i).0
+    }
+
+    /// [`Prepared::intersect_flat`] on lane `i` of `tri`.
+    #[inline(always)]
+    fn intersect_flat_lane(&self, tri: &PackCorners, i: usize) -> (TriHit, bool) {
+        let i = i % PACK_LANES;
+        let corner = |c: &[[f32; PACK_LANES]; 3]| [c[0][i], c[1][i], c[2][i]];
+        self.intersect_flat(&corner(&tri[0]), &corner(&tri[1]), &corner(&tri[2]))
+    }
+
+    /// [`Prepared::intersect_flat`] for [`PACK_LANES`] triangles at once, lane by lane: exactly
+    /// the same operations in the same order per lane (so the same bits), written as one loop
+    /// over the lanes, with all of a lane's steps in its body, so that the compiler evaluates
+    /// the lanes together in SIMD registers. (Written as a chain of per-step array
+    /// expressions, eight lanes wide, the closest-hit copies were compiled into scalar and
+    /// mixed-width code, three times the instructions.) A lane with an edge function exactly
+    /// zero is redone by the scalar test (rare: it decides that case in `f64`). A lane that
     /// misses, or whose corners are NaN (padding), gives `t = NaN`, which no segment test
     /// accepts.
     #[inline(always)]
-    pub fn intersect4(&self, tri: &Corners4) -> TriHit4 {
+    pub fn intersect_pack(&self, tri: &PackCorners) -> PackHit {
         let [kx, ky, kz] = self.k;
         let [sx, sy, sz] = self.shear;
         let o = self.org;
         // `min(2)`: the axes are in range by construction; this only spares bounds checks.
         let (kx, ky, kz) = (kx.min(2), ky.min(2), kz.min(2));
         let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
-        let (k, o, s) = ([kx, ky, kz], [ox, oy, oz], [sx, sy]);
-        let (ax, ay, az) = sheared(&tri[0], k, o, s);
-        let (bx, by, bz) = sheared(&tri[1], k, o, s);
-        let (cx, cy, cz) = sheared(&tri[2], k, o, s);
-        let mut u: [f32; LANES4] = core::array::from_fn(|i| cx[i] * by[i] - cy[i] * bx[i]);
-        let mut v: [f32; LANES4] = core::array::from_fn(|i| ax[i] * cy[i] - ay[i] * cx[i]);
-        let mut w: [f32; LANES4] = core::array::from_fn(|i| bx[i] * ay[i] - by[i] * ax[i]);
-        let zero: [u32; LANES4] =
-            core::array::from_fn(|i| mask(u[i] == 0.0) | mask(v[i] == 0.0) | mask(w[i] == 0.0));
-        if (zero[0] | zero[1] | zero[2] | zero[3]) != 0 {
-            // Rare: those lanes' edge functions again in f64, as `intersect_flat` does.
-            for i in 0..LANES4 {
-                if zero[i] != 0 {
-                    u[i] = edge_f64(cx[i], cy[i], bx[i], by[i]);
-                    v[i] = edge_f64(ax[i], ay[i], cx[i], cy[i]);
-                    w[i] = edge_f64(bx[i], by[i], ax[i], ay[i]);
+        let [ta, tb, tc] = tri;
+        let mut t = [0.0f32; PACK_LANES];
+        let mut zero = [0u32; PACK_LANES];
+        for i in 0..PACK_LANES {
+            let az = ta[kz][i] - oz;
+            let ax = (ta[kx][i] - ox) - sx * az;
+            let ay = (ta[ky][i] - oy) - sy * az;
+            let bz = tb[kz][i] - oz;
+            let bx = (tb[kx][i] - ox) - sx * bz;
+            let by = (tb[ky][i] - oy) - sy * bz;
+            let cz = tc[kz][i] - oz;
+            let cx = (tc[kx][i] - ox) - sx * cz;
+            let cy = (tc[ky][i] - oy) - sy * cz;
+            let u = cx * by - cy * bx;
+            let v = ax * cy - ay * cx;
+            let w = bx * ay - by * ax;
+            zero[i] = mask(u == 0.0) | mask(v == 0.0) | mask(w == 0.0);
+            let d = u + v + w;
+            let q = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) / d;
+            let negative = mask(u < 0.0) | mask(v < 0.0) | mask(w < 0.0);
+            let positive = mask(0.0 < u) | mask(0.0 < v) | mask(0.0 < w);
+            let ok = !(negative & positive) & mask(d != 0.0);
+            t[i] = f32::from_bits((q.to_bits() & ok) | (f32::NAN.to_bits() & !ok));
+        }
+        if zero.iter().fold(0, |a, &b| a | b) != 0 {
+            // Rare: an edge function exactly zero, decided in f64 by the scalar test.
+            for (i, z) in zero.iter().enumerate() {
+                if *z != 0 {
+                    let (h, ok) = self.intersect_flat_lane(tri, i);
+                    t[i] = if ok { h.t } else { f32::NAN };
                 }
             }
         }
-        let det: [f32; LANES4] = core::array::from_fn(|i| u[i] + v[i] + w[i]);
-        let t: [f32; LANES4] = core::array::from_fn(|i| {
-            (u[i] * (sz * az[i]) + v[i] * (sz * bz[i]) + w[i] * (sz * cz[i])) / det[i]
-        });
-        // Bit masks rather than `bool`s, which the compiler keeps in SIMD registers.
-        let ok: [u32; LANES4] = core::array::from_fn(|i| {
-            let negative = mask(u[i] < 0.0) | mask(v[i] < 0.0) | mask(w[i] < 0.0);
-            let positive = mask(0.0 < u[i]) | mask(0.0 < v[i]) | mask(0.0 < w[i]);
-            !(negative & positive) & mask(det[i] != 0.0)
-        });
-        let t = core::array::from_fn(|i| {
-            f32::from_bits((t[i].to_bits() & ok[i]) | (f32::NAN.to_bits() & !ok[i]))
-        });
-        TriHit4 { t, v, w, det }
+        PackHit { t }
     }
 }
 
@@ -606,36 +601,43 @@ mod tests {
     use alloc::format;
     use shlight_core::sampling::Pcg32;
 
-    /// Lane `i` of `h` against the scalar test: the same bits for `t`, `v`, `w`, `det` on a
-    /// hit, and `t = NaN` (never in a segment) on a miss. Tolerance: none (bitwise).
-    // Lanes are indexed across several arrays at once.
-    #[allow(clippy::needless_range_loop)]
-    fn check_lanes(p: &Prepared, tri: &Corners4, what: &str) -> usize {
-        let h = p.intersect4(tri);
+    /// Each lane of the packet test against the scalar test: the same bits for `t` on a hit
+    /// (and, through [`Prepared::lane_hit`], for `v`, `w`, `det`), and `t = NaN` (never in a
+    /// segment) on a miss; the segment masks agree with the lanes' `t`. Tolerance: none
+    /// (bitwise).
+    fn check_lanes(p: &Prepared, tri: &PackCorners, what: &str) -> usize {
+        let h = p.intersect_pack(tri);
         let mut hits = 0;
-        for i in 0..LANES4 {
+        let mut closed = 0;
+        for (i, &t) in h.t.iter().enumerate() {
             let corner = |c: usize| [tri[c][0][i], tri[c][1][i], tri[c][2][i]];
             let (s, ok) = p.intersect_flat(&corner(0), &corner(1), &corner(2));
-            let l = h.lane(i);
             if ok {
-                let same = [(s.t, l.t), (s.v, l.v), (s.w, l.w), (s.det, l.det)]
+                let l = p.lane_hit(tri, i);
+                let same = [(s.t, t), (s.t, l.t), (s.v, l.v), (s.w, l.w), (s.det, l.det)]
                     .iter()
                     .all(|(a, b)| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
-                assert!(same, "{what} lane {i}: scalar {s:?}, lanes {l:?}");
+                assert!(
+                    same,
+                    "{what} lane {i}: scalar {s:?}, lanes t = {t}, lane {l:?}"
+                );
                 hits += 1;
             } else {
-                assert!(
-                    l.t.is_nan(),
-                    "{what} lane {i}: scalar miss, lanes t = {}",
-                    l.t
-                );
+                assert!(t.is_nan(), "{what} lane {i}: scalar miss, lanes t = {t}");
             }
+            closed |= u32::from(0.0 < t && t <= 2.0) << i;
         }
+        assert_eq!(h.in_segment_closed(0.0, 2.0), closed, "{what}");
+        assert_eq!(
+            h.any_in_segment(0.0, f32::INFINITY),
+            h.t.iter().any(|&t| 0.0 < t),
+            "{what}"
+        );
         hits
     }
 
     #[test]
-    fn four_lanes_equal_the_scalar_test_bit_for_bit() {
+    fn pack_lanes_equal_the_scalar_test_bit_for_bit() {
         let mut r = Pcg32::from_seed(41);
         let mut hits = 0;
         let mut f = |lo: f32, hi: f32| lo + (hi - lo) * r.next_f32();
@@ -655,8 +657,8 @@ mod tests {
             let Some(p) = Prepared::new(&Ray::new(origin, dir)) else {
                 continue;
             };
-            let mut tri: Corners4 = [[[0.0; LANES4]; 3]; 3];
-            for lane in 0..LANES4 {
+            let mut tri: PackCorners = [[[0.0; PACK_LANES]; 3]; 3];
+            for lane in 0..PACK_LANES {
                 for corner in tri.iter_mut() {
                     for axis in corner.iter_mut() {
                         axis[lane] = g(-2.0, 2.0);
@@ -680,6 +682,6 @@ mod tests {
             hits += check_lanes(&p, &tri, &format!("case {case}"));
         }
         // Enough hits that the comparison means something (about 1 in 7 lanes).
-        assert!(hits > 5_000, "only {hits} hits");
+        assert!(hits > 10_000, "only {hits} hits");
     }
 }

@@ -785,10 +785,10 @@ fn build_is_deterministic() {
     let a = Bvh::new(&bunny);
     let b = Bvh::new(&bunny.clone());
     assert_eq!(a, b);
-    // A real tree, not a few big leaves: the bunny's 3,674 triangles take 210 eight-wide nodes
-    // (leaves of up to two packets of four).
+    // A real tree, not a few big leaves: the bunny's 3,674 triangles take 143 eight-wide nodes
+    // (leaves of up to one packet of eight).
     assert!(
-        a.node_count() > 200 && a.depth() <= 64,
+        a.node_count() > 120 && a.depth() <= 64,
         "{} nodes, depth {}",
         a.node_count(),
         a.depth()
@@ -858,7 +858,9 @@ fn dragon(res: u32) -> Mesh {
 #[test]
 #[ignore = "needs ../shared/data"]
 fn dragons_bvh_matches_brute_force() {
-    for (res, n) in [(4, 3_000), (2, 300)] {
+    // res1's tree (about 47 MiB) is large enough for its occlusion batches to defer their
+    // leaf tests; the others' are not.
+    for (res, n) in [(4, 3_000), (2, 300), (1, 150)] {
         let mesh = dragon(res);
         let bvh = Bvh::new(&mesh);
         assert_eq!(bvh, Bvh::new(&mesh), "res{res}: build is deterministic");

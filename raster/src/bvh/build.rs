@@ -618,9 +618,8 @@ mod tests {
                 "leaf size {leaf}: packets shared"
             );
             // (Leaves of one packet are not split: then the slots stay as the SAH left them.
-            // Eight-wide nodes over the 3,674-triangle bunny keep about 40 % of their slots
-            // empty even so: a node whose children are all one-packet leaves has nothing to
-            // split.)
+            // Eight-wide nodes over the 3,674-triangle bunny keep many of their slots empty
+            // even so: a node whose children are all one-packet leaves has nothing to split.)
             assert!(
                 leaf <= PACK as u32 || empty * 2 < slots,
                 "leaf size {leaf}: {empty} of {slots} slots empty"

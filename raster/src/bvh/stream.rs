@@ -145,11 +145,13 @@ pub(super) fn occluded_batch(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
 }
 
 /// Trees of at least this many bytes ([`Bvh::memory_bytes`]) get their occlusion leaf tests
-/// deferred (see [`occluded_step`]). Measured (8 rays per vertex, probe binaries alternated):
-/// deferring ran 0.81× on the 11,102-triangle dragon (0.6 MB tree), 0.84× on the 47,794-
-/// triangle one (2.9 MB), and 1.1–1.25× on the 202,520-triangle one (11.2 MiB) and 1.15× on
-/// the 871,291-triangle one (48 MiB), on a processor with 2 MiB of L2 cache per core.
-const DEFER_BYTES: usize = 6 << 20;
+/// deferred (see [`occluded_step`]). Measured with leaf packets of eight (8 rays per vertex,
+/// probe binaries alternated, on a processor with 2 MiB of L2 cache per core): deferring ran
+/// 0.95× on the 202,520-triangle dragon (10.5 MiB tree), 0.95× and 1.01× on trees over the
+/// first quarter and half of the 871,291-triangle one's triangles (11.7 and 24.0 MiB), 1.10× on
+/// all of it (47 MiB). (With packets of four it already paid from about 6 MiB: 1.1–1.25× on
+/// the 202,520-triangle dragon's 11.2 MiB tree.)
+const DEFER_BYTES: usize = 24 << 20;
 
 #[inline(always)]
 fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {

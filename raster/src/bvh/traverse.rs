@@ -168,18 +168,9 @@ pub(super) fn leaf_occluded(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>)
     // Every packet of the leaf without early exit: fewer unpredictable branches.
     let mut any = false;
     for pack in packs {
-        any |= p.intersect4(&pack.v).any_in_segment(p.t_min, p.t_max);
+        any |= p.intersect_pack(&pack.v).any_in_segment(p.t_min, p.t_max);
     }
     any
-}
-
-/// [`leaf_occluded`] out of line, for the single-ray loop: inlined there, the dragon's
-/// occlusion rays ran 20 % slower with 4-wide nodes (probe alternated three times, 2.0
-/// against 2.55 M rays/s) and 2 % slower with 8-wide ones; the batch loop, measured the same
-/// way, is faster with it inlined.
-#[inline(never)]
-fn leaf_occluded_call(bvh: &Bvh, p: &Prepared, r: core::ops::Range<usize>) -> bool {
-    leaf_occluded(bvh, p, r)
 }
 
 #[inline(always)]
@@ -201,7 +192,9 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            if leaf_occluded_call(bvh, p, leaf_range(n.child[i % WIDTH], n.count[i % WIDTH])) {
+            // Inlined: with packets of eight, 8-12 % faster than the out-of-line call that
+            // was faster with packets of four (dragon, probe alternated, BENCHMARKS.md).
+            if leaf_occluded(bvh, p, leaf_range(n.child[i % WIDTH], n.count[i % WIDTH])) {
                 return true;
             }
         }
@@ -242,12 +235,12 @@ impl Best {
             return;
         };
         for (pack, ids) in packs.iter().zip(ids) {
-            let h = p.intersect4(&pack.v);
+            let h = p.intersect_pack(&pack.v);
             let mut m = h.in_segment_closed(p.t_min, self.t);
             while m != 0 {
                 let i = m.trailing_zeros() as usize % PACK;
                 m &= m - 1;
-                let (l, id) = (h.lane(i), ids[i]);
+                let (l, id) = (p.lane_hit(&pack.v, i), ids[i]);
                 // A later lane may beat an earlier one of the same packet: `self.t` moves.
                 if l.t < self.t || (l.t == self.t && id < self.id) {
                     self.t = l.t;
