@@ -36,7 +36,7 @@
 //!   an occlusion ray's entered leaves are only asked for (prefetched) when it meets them and
 //!   tested at its next turn. The answers are those of the single-ray queries, bit for bit. On
 //!   a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
-//!   this measured 1.5–1.7× the single-ray rate for occlusion and 1.3× for closest hit
+//!   this measured 1.6–1.7× the single-ray rate for occlusion and 1.2× for closest hit
 //!   (BENCHMARKS.md); prefer it whenever several rays are at hand
 //!   (e.g. all the rays of one vertex).
 //! - **Robust boxes**: the slab test enlarges the far distance by `2γ(3)` (Ize 2013) — and,
