@@ -358,8 +358,8 @@ impl Prepared {
 
 /// Triangles per [`Prepared::intersect_pack`] call (the BVH's leaf packets): eight, one
 /// 256-bit register per coordinate with AVX2. Measured against packets of four on the
-/// 200k-triangle dragon (BENCHMARKS.md, eleventh session): occlusion batches +11 %, closest-hit
-/// batches +13 %, single closest-hit rays +21 %.
+/// 200k-triangle dragon (BENCHMARKS.md, eleventh session): occlusion batches +11–18 %,
+/// closest-hit batches +10–13 %, single closest-hit rays +21 %.
 pub(crate) const PACK_LANES: usize = 8;
 
 /// A packet's triangle corners in structure-of-arrays form: `[corner][axis][lane]`.

@@ -192,7 +192,7 @@ fn occluded_in<const NX: bool, const NY: bool, const NZ: bool>(
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            // Inlined: with packets of eight, 8-12 % faster than the out-of-line call that
+            // Inlined: with packets of eight, 9-12 % faster than the out-of-line call that
             // was faster with packets of four (dragon, probe alternated, BENCHMARKS.md).
             if leaf_occluded(bvh, p, leaf_range(n.child[i % WIDTH], n.count[i % WIDTH])) {
                 return true;
