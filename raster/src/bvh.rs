@@ -32,8 +32,10 @@
 //!   operations, so the same bits).
 //! - **Batches** ([`RayCaster::occluded_batch`], [`RayCaster::closest_hit_batch`]): the rays
 //!   are traced eight at a time, interleaved node by node, so that the cache misses of
-//!   different rays overlap, by the AVX2 copy where there is one; on a tree of 24 MiB or more
-//!   an occlusion ray's entered leaves are only asked for (prefetched) when it meets them and
+//!   different rays overlap, by the AVX2 copy where there is one; an occlusion round tests
+//!   every lane's node first and then all the leaves they entered in one loop (fewer
+//!   mispredicted branches than a loop per lane), and on a tree of 24 MiB or more an occlusion
+//!   ray's entered leaves are instead only asked for (prefetched) when it meets them and
 //!   tested at its next turn. The answers are those of the single-ray queries, bit for bit. On
 //!   a tree much larger than the processor's L2 cache (the 200k-triangle dragon: 10.5 MiB)
 //!   this measured 1.6–1.7× the single-ray rate for occlusion and 1.2× for closest hit
@@ -276,9 +278,9 @@ impl RayCaster for Bvh {
         traverse::closest_hit(self, ray)
     }
 
-    /// Traces the rays 8 at a time, interleaved, deferring leaf tests on large trees (see the
-    /// [module docs](self)); the same answers as [`Bvh::occluded`](RayCaster::occluded) ray by
-    /// ray.
+    /// Traces the rays 8 at a time, interleaved, in rounds of node tests then leaf tests, or
+    /// deferring leaf tests on large trees (see the [module docs](self)); the same answers as
+    /// [`Bvh::occluded`](RayCaster::occluded) ray by ray.
     fn occluded_batch(&self, rays: &[Ray], out: &mut [bool]) {
         stream::occluded_batch(self, rays, out);
     }

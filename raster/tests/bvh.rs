@@ -858,8 +858,7 @@ fn dragon(res: u32) -> Mesh {
 #[test]
 #[ignore = "needs ../shared/data"]
 fn dragons_bvh_matches_brute_force() {
-    // res1's tree (about 47 MiB) is large enough for its occlusion batches to defer their
-    // leaf tests; the others' are not.
+    // Three tree sizes: res4's fits in L2, res2's (10.5 MiB) and res1's (47 MiB) do not.
     for (res, n) in [(4, 3_000), (2, 300), (1, 150)] {
         let mesh = dragon(res);
         let bvh = Bvh::new(&mesh);

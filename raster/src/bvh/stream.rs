@@ -5,11 +5,13 @@
 //! while one waits for a node or a triangle to arrive from memory the processor works on the
 //! others: the latency of cache misses, which dominates single-ray traversal of a large tree,
 //! overlaps — the more so as each lane, having picked its next node, asks for it ahead
-//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. On trees of at
-//! least [`DEFER_BYTES`], an occlusion lane does the same for the triangle packets of the
-//! leaves it enters: it asks for them and tests them at its next turn (see [`occluded_step`]).
-//! Each ray tests the same boxes and triangles as in the single-ray traversal (occlusion, with
-//! deferred leaves, may test a few more before it stops) and gets exactly its answer.
+//! (`shlight_dispatch::prefetch`) and then waits out the other lanes' turns. Occlusion rounds
+//! come in two phases on trees below [`DEFER_BYTES`] (see [`occluded_batch_rounds`]): every
+//! lane's node test first, which only notes the leaves it enters, then all of those leaves'
+//! tests in one loop. On larger trees an occlusion lane asks for the triangle packets of the
+//! leaves it enters, as for its next node, and tests them at its next turn (see
+//! [`occluded_step`]). Each ray tests the same boxes and triangles as in the single-ray
+//! traversal (occlusion may test a few more before it stops) and gets exactly its answer.
 
 use super::traverse::{
     Best, closest_prepared, leaf_mask, leaf_occluded, leaf_range, occluded_prepared,
@@ -48,7 +50,8 @@ struct Lane<E: Copy> {
     /// Index of the ray in the batch.
     index: usize,
     cur: u32,
-    /// Leaves of node `pending_node` entered, to be tested at the lane's next turn.
+    /// Occlusion: the leaves of node `pending_node` entered, to be tested at the lane's next
+    /// turn (deferred) or in this round's leaf phase (rounds, which keep only the node).
     pending: u32,
     pending_node: u32,
     sp: usize,
@@ -136,25 +139,121 @@ pub(super) fn occluded_batch(bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
         #[inline(always)]
         |isa| {
             if bvh.memory_bytes() >= DEFER_BYTES {
-                occluded_batch_body::<true>(isa, bvh, rays, out);
+                occluded_batch_deferred(isa, bvh, rays, out);
             } else {
-                occluded_batch_body::<false>(isa, bvh, rays, out);
+                occluded_batch_rounds(isa, bvh, rays, out);
             }
         },
     );
 }
 
+// The leaf phase's mask holds eight bits per lane in a `u64`.
+const _: () = assert!(LANES <= 8 && WIDTH <= 8);
+
+/// The occlusion batch, in rounds of two phases. First every lane tests its node, pushes the
+/// inner children it enters, picks (and asks for) its next node, and only notes the leaves it
+/// entered: eight bits per lane in one mask, without a branch on how many. Then one loop tests
+/// all the noted leaves of all the lanes, and the lanes whose ray is answered (a hit, or its
+/// stack ran empty) take the next rays. Against testing each lane's leaves right after its
+/// node test, in a loop of its own per lane (twelfth session, probe alternated): 1.01–1.06×
+/// on the 202,520-triangle dragon (10.5 MiB tree), 1.10–1.18× on the 47,794-triangle one
+/// (2.7 MiB), 1.11–1.13× on the bunny, though it runs 6 % more instructions (callgrind:
+/// 1,530 per ray against 1,448; the simulated branch predictor misses 4.1 branches per ray
+/// against 4.8, most of them those loops' exits). Occlusion is any hit, so a lane may still
+/// test a leaf in the round it is answered; the answers are those of the single-ray query.
+#[inline(always)]
+fn occluded_batch_rounds(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
+    let n = rays.len().min(out.len());
+    let (rays, out) = (&rays[..n], &mut out[..n]);
+    let mut feed = Feed {
+        rays,
+        out,
+        next: 0,
+        miss: false,
+    };
+    let mut lanes: [Option<Lane<u32>>; LANES] = [None; LANES];
+    let mut active = fill(&mut feed, &mut lanes, 0u32);
+    while active != 0 {
+        // Bit `8 l + i`: lane `l` entered leaf child `i` of its node `pending_node`.
+        let mut leaves_entered = 0u64;
+        // Lanes whose stack ran empty, and those a single-ray fallback found occluded.
+        let (mut finished, mut alone) = (0u32, 0u32);
+        for (l, slot) in lanes.iter_mut().enumerate() {
+            let Some(lane) = slot else {
+                continue;
+            };
+            let p = &lane.ray;
+            let Some(node) = bvh.nodes.get(lane.cur as usize) else {
+                finished |= 1 << l;
+                continue;
+            };
+            let (hit, _) = test_node_signs(isa, node, p, lane.neg, p.t_min, p.t_max);
+            let leaves = leaf_mask(isa, node);
+            leaves_entered |= u64::from(hit & leaves) << (8 * l);
+            lane.pending_node = lane.cur;
+            let inner = hit & !leaves;
+            let sp = lane.sp;
+            let Some(slots) = lane.stack.get_mut(sp..sp + WIDTH) else {
+                // Never for real trees (see `LANE_STACK`): this ray alone.
+                alone |= u32::from(occluded_prepared(bvh, p)) << l;
+                finished |= 1 << l;
+                continue;
+            };
+            // The entered children to the front, written in one go; the stack pointer
+            // advances past them only.
+            let (packed, k) = isa.compact8(inner, node.child);
+            slots.copy_from_slice(&packed);
+            let sp = sp + k;
+            if sp == 0 {
+                finished |= 1 << l;
+                continue;
+            }
+            lane.sp = sp - 1;
+            lane.cur = lane.stack[sp - 1];
+            // The other lanes run before this one's next node is read: time for it to arrive.
+            bvh.prefetch_node(lane.cur);
+        }
+        let mut hits = alone;
+        while leaves_entered != 0 {
+            let b = leaves_entered.trailing_zeros() as usize;
+            leaves_entered &= leaves_entered - 1;
+            let (l, i) = ((b / 8) % LANES, b % 8 % WIDTH);
+            if let Some(lane) = &lanes[l]
+                && let Some(node) = bvh.nodes.get(lane.pending_node as usize)
+                && leaf_occluded(bvh, &lane.ray, leaf_range(node.child[i], node.count[i]))
+            {
+                hits |= 1 << l;
+            }
+        }
+        let mut answered = hits | finished;
+        while answered != 0 {
+            let l = answered.trailing_zeros() as usize % LANES;
+            answered &= answered - 1;
+            let Some(lane) = &mut lanes[l] else {
+                continue;
+            };
+            feed.answer(lane.index, hits >> l & 1 != 0);
+            if !refill(&mut feed, lane) {
+                lanes[l] = None;
+                active &= !(1 << l);
+            }
+        }
+    }
+}
+
 /// Trees of at least this many bytes ([`Bvh::memory_bytes`]) get their occlusion leaf tests
-/// deferred (see [`occluded_step`]). Measured with leaf packets of eight (8 rays per vertex,
-/// probe binaries alternated, on a processor with 2 MiB of L2 cache per core): deferring ran
-/// 0.95× on the 202,520-triangle dragon (10.5 MiB tree), 0.95× and 1.01× on trees over the
-/// first quarter and half of the 871,291-triangle one's triangles (11.7 and 24.0 MiB), 1.10× on
-/// all of it (47 MiB). (With packets of four it already paid from about 6 MiB: 1.1–1.25× on
-/// the 202,520-triangle dragon's 11.2 MiB tree.)
+/// deferred (see [`occluded_step`]) instead of tested in rounds. Measured with leaf packets of
+/// eight (8 rays per vertex, probe binaries alternated, on a processor with 2 MiB of L2 cache
+/// per core), against testing each lane's leaves right after its node test (before the
+/// rounds): deferring ran 0.95× on the 202,520-triangle dragon (10.5 MiB tree), 0.95× and
+/// 1.01× on trees over the first quarter and half of the 871,291-triangle one's triangles
+/// (11.7 and 24.0 MiB), 1.10× on all of it (47 MiB); the rounds ran 1.06× on the first and
+/// 0.93× deferring on the last (twelfth session). (With packets of four deferring already
+/// paid from about 6 MiB.)
 const DEFER_BYTES: usize = 24 << 20;
 
 #[inline(always)]
-fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
+fn occluded_batch_deferred(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
     let n = rays.len().min(out.len());
     let (rays, out) = (&rays[..n], &mut out[..n]);
     let mut feed = Feed {
@@ -170,7 +269,7 @@ fn occluded_batch_body<const DEFER: bool>(isa: Isa, bvh: &Bvh, rays: &[Ray], out
             let Some(lane) = slot else {
                 continue;
             };
-            let Some(answer) = occluded_step::<DEFER>(isa, bvh, lane) else {
+            let Some(answer) = occluded_step(isa, bvh, lane) else {
                 continue;
             };
             feed.answer(lane.index, answer);
@@ -195,16 +294,16 @@ fn leaves_occluded(bvh: &Bvh, p: &Prepared, n: &Node, mut mask: u32) -> bool {
     found
 }
 
-/// Advances a lane by one node; `Some(occluded)` once its ray is answered. With `DEFER`, the
-/// leaves the node's test enters are not tested now: their packets are prefetched, and they
-/// are tested at the lane's next turn, before its next node (whose box test runs meanwhile,
-/// wasted if one of them is hit). Occlusion is any hit, so the answer does not depend on the
+/// Advances a lane by one node; `Some(occluded)` once its ray is answered. The leaves the
+/// node's test enters are not tested now: their packets are prefetched, and they are tested
+/// at the lane's next turn, before its next node (whose box test runs meanwhile, wasted if
+/// one of them is hit). Occlusion is any hit, so the answer does not depend on the
 /// order; a stack run empty leaves one more turn for the deferred leaves (`cur` is then
 /// `u32::MAX`).
 #[inline(always)]
-fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
+fn occluded_step(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -> Option<bool> {
     let p = &lane.ray;
-    if DEFER && lane.pending != 0 {
+    if lane.pending != 0 {
         let lm = lane.pending;
         lane.pending = 0;
         if let Some(n) = bvh.nodes.get(lane.pending_node as usize)
@@ -220,11 +319,7 @@ fn occluded_step<const DEFER: bool>(isa: Isa, bvh: &Bvh, lane: &mut Lane<u32>) -
     let (hit, _) = test_node_signs(isa, n, p, lane.neg, p.t_min, p.t_max);
     let leaves = leaf_mask(isa, n);
     let lm = hit & leaves;
-    if !DEFER {
-        if leaves_occluded(bvh, p, n, lm) {
-            return Some(true);
-        }
-    } else if lm != 0 {
+    if lm != 0 {
         lane.pending = lm;
         lane.pending_node = lane.cur;
         let mut m = lm;
@@ -360,12 +455,12 @@ mod tests {
     use shlight_core::Vec3;
     use shlight_core::sampling::{Pcg32, uniform_sphere};
 
-    /// Occlusion batches with and without deferred leaf tests, through both compiled copies
-    /// (the AVX2 one where the CPU has it) and in batches of several lengths (1 to all),
-    /// answer exactly as single rays: spawned rays from every bunny vertex (about half
-    /// occluded), rays from outside, degenerate and invalid ones. Tolerance: none.
+    /// Occlusion batches, in rounds and deferred, through both compiled copies (the AVX2 one
+    /// where the CPU has it) and in batches of several lengths (1 to all), answer exactly as
+    /// single rays: spawned rays from every bunny vertex (about half occluded), rays from
+    /// outside, degenerate and invalid ones. Tolerance: none.
     #[test]
-    fn deferred_and_immediate_occlusion_batches_match_single_rays() {
+    fn deferred_and_round_occlusion_batches_match_single_rays() {
         let bunny = crate::Mesh::bunny();
         let bvh = Bvh::new(&bunny);
         let scale = bvh.offset_scale();
@@ -388,28 +483,27 @@ mod tests {
         assert!(want.iter().filter(|&&o| o).count() > rays.len() / 4);
         for chunk in [rays.len(), 1, 3, 8, 9, 17, 256] {
             for isa in [Some(Isa::BASELINE), None] {
-                let (mut deferred, mut immediate) =
-                    (vec![false; rays.len()], vec![true; rays.len()]);
+                let (mut deferred, mut rounds) = (vec![false; rays.len()], vec![true; rays.len()]);
                 for (r, (g0, g1)) in rays
                     .chunks(chunk)
-                    .zip(deferred.chunks_mut(chunk).zip(immediate.chunks_mut(chunk)))
+                    .zip(deferred.chunks_mut(chunk).zip(rounds.chunks_mut(chunk)))
                 {
                     match isa {
                         Some(isa) => {
-                            occluded_batch_body::<true>(isa, &bvh, r, g0);
-                            occluded_batch_body::<false>(isa, &bvh, r, g1);
+                            occluded_batch_deferred(isa, &bvh, r, g0);
+                            occluded_batch_rounds(isa, &bvh, r, g1);
                         }
                         None => shlight_dispatch::run(
                             #[inline(always)]
                             |isa| {
-                                occluded_batch_body::<true>(isa, &bvh, r, g0);
-                                occluded_batch_body::<false>(isa, &bvh, r, g1);
+                                occluded_batch_deferred(isa, &bvh, r, g0);
+                                occluded_batch_rounds(isa, &bvh, r, g1);
                             },
                         ),
                     }
                 }
                 assert_eq!(deferred, want, "deferred, batches of {chunk}, {isa:?}");
-                assert_eq!(immediate, want, "immediate, batches of {chunk}, {isa:?}");
+                assert_eq!(rounds, want, "rounds, batches of {chunk}, {isa:?}");
             }
         }
     }
