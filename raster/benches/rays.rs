@@ -4,12 +4,14 @@
 //! rays/s as criterion throughput (`elem/s`).
 //!
 //! The same rays, the mesh's triangles and our answers are written as `.npy` files to
-//! `$TMPDIR/shlight-rays/` for `benches/peers/embree_bench.py`, which times embreex on them.
+//! `$TMPDIR/shlight-rays/` for `benches/peers/embree_bench.py` and `open3d_bench.py`, which
+//! time embreex (Embree 2.17) and Open3D's Embree 4 on them.
 //!
 //! ```text
 //! SHLIGHT_DATA_DIR=/work/shared/data cargo bench -p shlight-raster --bench rays -- \
 //!     --warm-up-time 1 --measurement-time 5
 //! python3 raster/benches/peers/embree_bench.py
+//! python3 raster/benches/peers/open3d_bench.py
 //! ```
 //! Without the data (`$SHLIGHT_DATA_DIR`, else `../shared/data` beside the workspace) the
 //! bench prints a message and does nothing.
