@@ -13,25 +13,14 @@ one Python call), prints rays/s, and compares the answers with ours.
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
 
 import numpy as np
+from peer_timing import timed
 from embreex import rtcore_scene as rtcs
 from embreex.mesh_construction import TriangleMesh
-
-
-def timed(f, repeats):
-    """Median wall time of `repeats` calls of f, and its last result."""
-    times = []
-    out = None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main():

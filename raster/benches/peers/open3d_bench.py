@@ -15,28 +15,17 @@ and 2 threads (median of repeats), prints rays/s and compares the answers with o
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
 
 import numpy as np
+from peer_timing import timed
 
 try:
     import open3d as o3d
 except ImportError as e:
     sys.exit(f"{e}: pip install open3d")
-
-
-def timed(f, repeats):
-    """Median wall time of `repeats` calls of f, and its last result."""
-    times = []
-    out = None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main():

@@ -116,6 +116,28 @@ fn fill<T: Copy, E: Copy>(
     active
 }
 
+/// The feed of a batch (`rays` answered into `out`, the shorter of the two deciding; `miss` for
+/// invalid rays), its lanes filled with the first rays (stack entries `e`), and the mask of the
+/// lanes holding one.
+#[inline(always)]
+fn start<'a, T: Copy, E: Copy>(
+    rays: &'a [Ray],
+    out: &'a mut [T],
+    miss: T,
+    e: E,
+) -> (Feed<'a, T>, [Option<Lane<E>>; LANES], u32) {
+    let n = rays.len().min(out.len());
+    let mut feed = Feed {
+        rays: &rays[..n],
+        out: &mut out[..n],
+        next: 0,
+        miss,
+    };
+    let mut lanes = [None; LANES];
+    let active = fill(&mut feed, &mut lanes, e);
+    (feed, lanes, active)
+}
+
 /// Puts the next ray of the feed into `lane`; `false` when the feed is empty.
 #[inline(always)]
 fn refill<T: Copy, E: Copy>(feed: &mut Feed<'_, T>, lane: &mut Lane<E>) -> bool {
@@ -163,16 +185,7 @@ const _: () = assert!(LANES <= 8 && WIDTH <= 8);
 /// test a leaf in the round it is answered; the answers are those of the single-ray query.
 #[inline(always)]
 fn occluded_batch_rounds(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
-    let n = rays.len().min(out.len());
-    let (rays, out) = (&rays[..n], &mut out[..n]);
-    let mut feed = Feed {
-        rays,
-        out,
-        next: 0,
-        miss: false,
-    };
-    let mut lanes: [Option<Lane<u32>>; LANES] = [None; LANES];
-    let mut active = fill(&mut feed, &mut lanes, 0u32);
+    let (mut feed, mut lanes, mut active) = start(rays, out, false, 0u32);
     while active != 0 {
         // Bit `8 l + i`: lane `l` entered leaf child `i` of its node `pending_node`.
         let mut leaves_entered = 0u64;
@@ -247,23 +260,14 @@ fn occluded_batch_rounds(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
 /// per core), against testing each lane's leaves right after its node test (before the
 /// rounds): deferring ran 0.95× on the 202,520-triangle dragon (10.5 MiB tree), 0.95× and
 /// 1.01× on trees over the first quarter and half of the 871,291-triangle one's triangles
-/// (11.7 and 24.0 MiB), 1.10× on all of it (47 MiB); the rounds ran 1.06× on the first and
-/// 0.93× deferring on the last (twelfth session). (With packets of four deferring already
+/// (11.7 and 24.0 MiB), 1.10× on all of it (47 MiB); the rounds ran 1.01–1.06× on the first
+/// and 0.92–0.95× deferring on the last (twelfth session). (With packets of four deferring already
 /// paid from about 6 MiB.)
 const DEFER_BYTES: usize = 24 << 20;
 
 #[inline(always)]
 fn occluded_batch_deferred(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
-    let n = rays.len().min(out.len());
-    let (rays, out) = (&rays[..n], &mut out[..n]);
-    let mut feed = Feed {
-        rays,
-        out,
-        next: 0,
-        miss: false,
-    };
-    let mut lanes: [Option<Lane<u32>>; LANES] = [None; LANES];
-    let mut active = fill(&mut feed, &mut lanes, 0u32);
+    let (mut feed, mut lanes, mut active) = start(rays, out, false, 0u32);
     while active != 0 {
         for (l, slot) in lanes.iter_mut().enumerate() {
             let Some(lane) = slot else {
@@ -359,16 +363,7 @@ pub(super) fn closest_hit_batch(bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]
 
 #[inline(always)]
 fn closest_hit_batch_body(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [Option<Hit>]) {
-    let n = rays.len().min(out.len());
-    let (rays, out) = (&rays[..n], &mut out[..n]);
-    let mut feed = Feed {
-        rays,
-        out,
-        next: 0,
-        miss: None,
-    };
-    let mut lanes: [Option<Lane<(u32, f32)>>; LANES] = [None; LANES];
-    let mut active = fill(&mut feed, &mut lanes, (0u32, 0.0f32));
+    let (mut feed, mut lanes, mut active) = start(rays, out, None, (0u32, 0.0f32));
     let fresh = |p: &Prepared| Best {
         t: p.t_max,
         id: 0,
