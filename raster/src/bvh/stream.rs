@@ -261,8 +261,8 @@ fn occluded_batch_rounds(isa: Isa, bvh: &Bvh, rays: &[Ray], out: &mut [bool]) {
 /// rounds): deferring ran 0.95× on the 202,520-triangle dragon (10.5 MiB tree), 0.95× and
 /// 1.01× on trees over the first quarter and half of the 871,291-triangle one's triangles
 /// (11.7 and 24.0 MiB), 1.10× on all of it (47 MiB); the rounds ran 1.01–1.06× on the first
-/// and 0.92–0.95× deferring on the last (twelfth session). (With packets of four deferring already
-/// paid from about 6 MiB.)
+/// and 0.92–0.95× deferring on the last (twelfth session). (With packets of four deferring
+/// already paid from about 6 MiB.)
 const DEFER_BYTES: usize = 24 << 20;
 
 #[inline(always)]
