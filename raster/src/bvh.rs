@@ -153,8 +153,8 @@ pub(crate) const PACK: usize = crate::ray::PACK_LANES;
 
 /// Up to [`PACK`] triangles of a leaf, their corners in structure-of-arrays form
 /// (`[corner][axis][lane]`, 288 bytes), so that one ray tests them all at once
-/// ([`Prepared::intersect_pack`](crate::ray::Prepared::intersect_pack)). Lanes past the end of a leaf
-/// are padding: NaN corners, which never hit.
+/// ([`Prepared::intersect_pack`](crate::ray::Prepared::intersect_pack)). Lanes past the end of
+/// a leaf are padding: NaN corners, which never hit.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub(crate) struct TriPack {

@@ -858,7 +858,8 @@ fn dragon(res: u32) -> Mesh {
 #[test]
 #[ignore = "needs ../shared/data"]
 fn dragons_bvh_matches_brute_force() {
-    // Three tree sizes: res4's fits in L2, res2's (10.5 MiB) and res1's (47 MiB) do not.
+    // Three tree sizes: res4's fits in L2, res2's (10.5 MiB) does not, and res1's (47 MiB) is
+    // the one whose occlusion batches defer their leaf tests instead of testing them in rounds.
     for (res, n) in [(4, 3_000), (2, 300), (1, 150)] {
         let mesh = dragon(res);
         let bvh = Bvh::new(&mesh);
